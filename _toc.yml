@@ -1,0 +1,3 @@
+# Table of contents (Jupyter Book 1)
+format: jb-book
+root: book/index

@@ -1,0 +1,68 @@
+"""Errors with one-line messages, and atomic file writes.
+
+Every user-facing failure (a bad room name, a corrupt file, a folder that cannot be
+written) raises :class:`InputError`; the command line turns it into a one-line message
+and exit status 2 (see ``src/__main__.py``).
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+
+class InputError(ValueError):
+    """Bad input from a user: the message is one line and says what to do."""
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike, suffix: str = ""):
+    """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
+
+    An exception (Ctrl-C included) removes the temporary file, so ``path`` is either
+    the old file, absent, or the complete new file, never a half-written one.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or ".tmp", dir=folder)
+    except OSError as err:
+        raise InputError(f"cannot write to {folder}: {err.strerror or err}") from None
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def check_writable(path: str | os.PathLike) -> Path:
+    """Fail early, before any long work, when ``path``'s folder cannot be created or written."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError(f"cannot write to {folder}: {err.strerror or err}") from None
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"cannot write to {folder}: permission denied")
+    if path.is_dir():
+        raise InputError(f"{path} is a folder, expected a file name")
+    return path
+
+
+def write_json(path: str | os.PathLike, obj) -> None:
+    """Write ``obj`` as indented JSON, atomically."""
+    with atomic_path(path, ".json") as tmp:
+        tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write a text file atomically."""
+    with atomic_path(path, ".txt") as tmp:
+        tmp.write_text(text)
