@@ -1,0 +1,596 @@
+"""Metrics of a learned latent space against the true poses (book chapter
+"Measuring topology and going further").
+
+Every metric takes latent states ``z`` (N, d) and the poses ``poses`` (N, 3) = (x, y, theta)
+(px, radians) of the same N time steps, and, where the room's shape matters, a room (a
+:class:`~src.rooms.Room` or a room name). They answer, with numbers, the questions the
+paper answers by looking at point clouds:
+
+- what does z hold? :func:`decoding_r2` (cross-validated R² of x, y and heading);
+- does z keep the room's neighbourhoods and distances? :func:`laflaquiere_errors`
+  (D_topo and D_metric of Laflaquière & Garcia Ortiz 2019);
+- does z follow distances *inside* the room (around the wall) rather than straight-line
+  distances? :func:`geodesic_vs_euclidean`;
+- does z separate the two sides of the wall? :func:`wall_discontinuity`;
+- do two runs (rooms) give the same latent shape? :func:`shape_similarity`;
+- is the cloud a flat (affine) image of the pose or a bent one (the paper's "flat rectangle"
+  against "crescent")? :func:`flatness`.
+
+:func:`all_metrics` returns every single-run number as one flat dict (one CSV row of the
+sweep), with keys :data:`METRIC_KEYS` described in :data:`DESCRIPTIONS`.
+
+Conventions (our choices):
+
+- Latent distances are Euclidean distances between the raw ``z`` vectors (the geometry the
+  model learned); decoders standardize ``z`` (fitted on the training folds only).
+- Physical distances use the position (x, y) only: the paper's claim is about the topology
+  of *space*. Heading enters only through heading-matched pairs (|Δθ| < ``max_dtheta``), so
+  that two views of the same place facing opposite ways do not count as "close".
+- Geodesic distances ignore the agent's radius (the room is not shrunk by 5 px).
+- Pairwise metrics use at most ``max_points`` points, drawn with ``numpy``'s
+  ``default_rng(seed)``: every number is deterministic given ``seed``.
+- Bad input (NaN/inf, wrong shapes, mismatched lengths, fewer than :data:`MIN_POINTS`
+  points, positions outside the room) raises :class:`~src.errors.InputError`.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+from scipy.spatial import cKDTree
+from scipy.spatial.distance import pdist
+from scipy.stats import spearmanr
+from sklearn.linear_model import LinearRegression
+from sklearn.metrics import r2_score
+from sklearn.model_selection import KFold, cross_val_predict
+from sklearn.neighbors import KNeighborsRegressor
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from .errors import InputError
+from .rooms import PASSAGE, SIZE, WALL_X, Room
+from .world import as_room
+
+MIN_POINTS = 20
+"""Fewest points a metric accepts."""
+MAX_PAIR_POINTS = 2000
+"""Default cap on the points used by the all-pairs metrics (about 2 million pairs)."""
+MAX_LOCAL_POINTS = 4000
+"""Default cap on the points used by :func:`wall_discontinuity` (it only needs close pairs)."""
+POS_TOL = 1.0
+"""Positions may lie this far (px) outside [0, size] before they count as wrong units."""
+CORNERS = np.array([[WALL_X, PASSAGE[0]], [WALL_X, PASSAGE[1]]])
+"""The two ends of the passage, where a shortest path around the middle wall bends."""
+
+_CHAPTER = 'Explained in the book chapter "Measuring topology and going further".'
+
+__all__ = [
+    "geodesic_distance", "blocked_by_wall", "decoding_r2", "laflaquiere_errors",
+    "geodesic_vs_euclidean", "wall_discontinuity", "cell_means", "shape_similarity",
+    "flatness", "all_metrics", "METRIC_KEYS", "DESCRIPTIONS",
+]
+
+
+# --------------------------------------------------------------------------- checks
+def _finite_array(a, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be an array of numbers") from None
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.size(arr) - np.count_nonzero(np.isfinite(arr)))
+        raise InputError(f"{name} contains {bad} NaN or infinite value(s); remove those time steps first")
+    return arr
+
+
+def _check(z, poses, size: float | None = SIZE, min_points: int = MIN_POINTS, z_name="z", poses_name="poses"):
+    """Validate and convert ``z`` (N, d) and ``poses`` (N, 3); returns float64 copies."""
+    z = _finite_array(z, z_name)
+    poses = _finite_array(poses, poses_name)
+    if z.ndim != 2 or z.shape[1] < 1:
+        raise InputError(f"{z_name} must have shape (N, d), got {z.shape}")
+    if poses.ndim != 2 or poses.shape[1] != 3:
+        raise InputError(f"{poses_name} must have shape (N, 3) as (x, y, theta), got {poses.shape}")
+    if len(z) != len(poses):
+        raise InputError(f"{z_name} has {len(z)} rows but {poses_name} has {len(poses)}; "
+                         "they must describe the same time steps")
+    if len(z) < min_points:
+        raise InputError(f"need at least {min_points} points, got {len(z)}")
+    if size is not None:
+        lo, hi = poses[:, :2].min(), poses[:, :2].max()
+        if lo < -POS_TOL or hi > size + POS_TOL:
+            raise InputError(f"{poses_name} x, y must be in px inside the room [0, {size:g}], "
+                             f"got values in [{lo:.3g}, {hi:.3g}]")
+    return z, poses
+
+
+def _check_positive(value, name: str, integer: bool = False):
+    ok = np.isscalar(value) and np.isfinite(value) and value > 0
+    if integer:
+        ok = ok and float(value) == int(value)
+    if not ok:
+        kind = "a positive integer" if integer else "a positive number"
+        raise InputError(f"{name} must be {kind}, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def _room(room) -> Room:
+    return as_room(room)
+
+
+def _wrap(theta):
+    """Angles mapped to [-pi, pi)."""
+    return (np.asarray(theta) + np.pi) % (2 * np.pi) - np.pi
+
+
+def _subsample(n: int, max_points: int | None, seed: int) -> np.ndarray:
+    """Sorted indices of at most ``max_points`` of ``n`` points, drawn with ``seed``."""
+    if max_points is None or n <= max_points:
+        return np.arange(n)
+    max_points = _check_positive(max_points, "max_points", integer=True)
+    return np.sort(np.random.default_rng(seed).choice(n, size=max_points, replace=False))
+
+
+def _spearman(a, b) -> float:
+    if len(a) < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
+        return math.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return float(spearmanr(a, b).statistic)
+
+
+# ------------------------------------------------------------------ geometry
+def _points(p, name: str) -> np.ndarray:
+    p = _finite_array(p, name)
+    if p.ndim < 1 or p.shape[-1] != 2:
+        raise InputError(f"{name} must have shape (..., 2) as (x, y), got {p.shape}")
+    return p
+
+
+def blocked_by_wall(p, q, room, virtual_wall: bool = False) -> np.ndarray:
+    """Does the straight segment p-q cross the middle wall?
+
+    The middle wall is the line x = WALL_X (100 px) outside the passage, i.e. for y <= 80 or
+    y >= 120 (``src.rooms.PASSAGE``). A segment is blocked when its ends lie strictly on
+    opposite sides, sign(p_x - 100) * sign(q_x - 100) < 0, and it crosses x = 100 at
+
+        y_c = p_y + (100 - p_x) * (q_y - p_y) / (q_x - p_x)
+
+    with y_c < 80 or y_c > 120 (a segment through a passage end, y_c = 80 or 120, grazes the
+    wall's tip and is not blocked; a segment ending on the line x = 100 is not blocked).
+
+    In a room without a middle wall (``simple``) the answer is False everywhere, unless
+    ``virtual_wall=True``: then the line x = 100 with the same passage is treated as a wall
+    (the control for :func:`wall_discontinuity`). ``p`` and ``q`` are arrays (..., 2) that
+    broadcast; returns a bool array of the broadcast shape.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    room = _room(room)
+    p, q = np.broadcast_arrays(_points(p, "p"), _points(q, "q"))
+    if not (room.has_middle_wall or virtual_wall):
+        return np.zeros(p.shape[:-1], dtype=bool)
+    dp, dq = p[..., 0] - WALL_X, q[..., 0] - WALL_X
+    crosses = dp * dq < 0
+    denom = np.where(crosses, q[..., 0] - p[..., 0], 1.0)
+    yc = p[..., 1] + (WALL_X - p[..., 0]) * (q[..., 1] - p[..., 1]) / denom
+    return crosses & ((yc < PASSAGE[0]) | (yc > PASSAGE[1]))
+
+
+def geodesic_distance(p, q, room) -> np.ndarray:
+    """Shortest-path length (px) from p to q inside the room.
+
+    When the straight segment p-q is not blocked by the middle wall (same side, or it passes
+    x = 100 inside the passage, see :func:`blocked_by_wall`) the path is straight:
+
+        d_G(p, q) = |p - q|.
+
+    Otherwise it bends around one end of the passage, c in {(100, 80), (100, 120)}:
+
+        d_G(p, q) = min_c |p - c| + |c - q|.
+
+    In a room without a middle wall (``simple``) d_G is the Euclidean distance. The agent's
+    radius is ignored (the path may graze the wall's tip); the outer walls never matter
+    because the room is convex on each side. ``p`` and ``q`` are arrays (..., 2) that
+    broadcast; returns an array of the broadcast shape.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    room = _room(room)
+    p, q = np.broadcast_arrays(_points(p, "p"), _points(q, "q"))
+    d = np.array(np.linalg.norm(p - q, axis=-1), dtype=np.float64)
+    if room.has_middle_wall:
+        blocked = blocked_by_wall(p, q, room)
+        if np.any(blocked):
+            pb, qb = p[blocked], q[blocked]
+            via = [np.linalg.norm(pb - c, axis=-1) + np.linalg.norm(qb - c, axis=-1) for c in CORNERS]
+            d[blocked] = np.minimum(*via)
+    return d if d.ndim else d[()]
+
+
+# ------------------------------------------------------------------ decoding
+def _cv_r2(X, Y, model, folds: int, seed: int) -> np.ndarray:
+    """Out-of-fold predictions of Y from X (X standardized inside each fold)."""
+    cv = KFold(n_splits=folds, shuffle=True, random_state=seed)
+    return cross_val_predict(make_pipeline(StandardScaler(), model), X, Y, cv=cv)
+
+
+def _decoding(z, poses, seed, folds, k):
+    Y = np.column_stack([poses[:, 0], poses[:, 1], np.cos(poses[:, 2]), np.sin(poses[:, 2])])
+    out = {}
+    for tag, model in (("linear", LinearRegression()), ("knn", KNeighborsRegressor(n_neighbors=k))):
+        pred = _cv_r2(z, Y, model, folds, seed)
+        out[f"r2_x_{tag}"] = float(r2_score(Y[:, 0], pred[:, 0]))
+        out[f"r2_y_{tag}"] = float(r2_score(Y[:, 1], pred[:, 1]))
+        out[f"r2_heading_{tag}"] = float(r2_score(Y[:, 2:], pred[:, 2:], multioutput="uniform_average"))
+    return {key: out[key] for key in _DECODING_KEYS}
+
+
+def decoding_r2(z, poses, seed: int = 0, folds: int = 5, k: int = 10, max_points: int | None = 20000) -> dict:
+    """Cross-validated R² of decoding x, y and heading from z.
+
+    z is standardized (on the training folds), then x, y and the heading as the pair
+    (cos θ, sin θ) are predicted by LinearRegression and by KNeighborsRegressor(k), with
+    out-of-fold predictions from ``folds``-fold KFold(shuffle=True, random_state=seed). For
+    each target,
+
+        R² = 1 - Σ (y - ŷ)² / Σ (y - ȳ)²
+
+    over the pooled out-of-fold predictions; the heading R² is the uniform average of the
+    cos θ and sin θ columns' R². 1 means perfectly decodable, 0 no better than the mean
+    (kNN on noise gives slightly negative values). At most ``max_points`` points are used.
+
+    Returns ``r2_x_linear, r2_y_linear, r2_heading_linear, r2_x_knn, r2_y_knn, r2_heading_knn``.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    z, poses = _check(z, poses, size=None)
+    folds = _check_positive(folds, "folds", integer=True)
+    k = _check_positive(k, "k", integer=True)
+    idx = _subsample(len(z), max_points, seed)
+    z, poses = z[idx], poses[idx]
+    if folds < 2 or len(z) * (folds - 1) // folds < k:
+        raise InputError(f"folds={folds} and k={k} need at least 2 folds and {k} training points per fold "
+                         f"(got {len(z)} points)")
+    return _decoding(z, poses, seed, folds, k)
+
+
+# ------------------------------------------------------------------ pairs
+class _Pairs:
+    """All pairs i < j of a seeded subsample: latent, Euclidean and geodesic distances, Δθ."""
+
+    def __init__(self, z, poses, room, max_points, seed):
+        idx = _subsample(len(z), max_points, seed)
+        self.idx, self.z, self.poses = idx, z[idx], poses[idx]
+        n = len(idx)
+        i, j = np.triu_indices(n, 1)  # the order of pdist's condensed output
+        self.i, self.j = i, j
+        pos = self.poses[:, :2]
+        self.d_h = pdist(self.z)
+        self.d_e = pdist(pos)
+        if room.has_middle_wall:
+            self.d_g = geodesic_distance(pos[i], pos[j], room)
+        else:
+            self.d_g = self.d_e
+        self.dtheta = np.abs(_wrap(self.poses[i, 2] - self.poses[j, 2]))
+
+
+def _laflaquiere(P: _Pairs, z, poses, k):
+    # Affine fit latent -> position on every point, evaluated on the subsample's pairs.
+    A = np.column_stack([z, np.ones(len(z))])
+    coef, *_ = np.linalg.lstsq(A, poses[:, :2], rcond=None)
+    fit = np.column_stack([P.z, np.ones(len(P.z))]) @ coef
+    d_fit = pdist(fit)
+    max_h = P.d_h.max()
+    out = {}
+    for tag, d_p in (("euclid", P.d_e), ("geo", P.d_g)):
+        max_p = d_p.max()
+        if max_h > 0 and max_p > 0:
+            out[f"d_topo_{tag}"] = float(np.mean(P.d_h / max_h * np.exp(-k * d_p / max_p)))
+        else:
+            out[f"d_topo_{tag}"] = math.nan
+        out[f"d_metric_{tag}"] = float(np.mean(np.abs(d_fit - d_p)) / max_p) if max_p > 0 else math.nan
+    return {key: out[key] for key in _LAFLAQUIERE_KEYS}
+
+
+def laflaquiere_errors(z, poses, room, k: float = 50.0, seed: int = 0,
+                       max_points: int | None = MAX_PAIR_POINTS) -> dict:
+    """Topology and metric errors of Laflaquière & Garcia Ortiz (2019).
+
+    Over all pairs (i, j) of at most ``max_points`` points (seeded subsample), with d_H the
+    latent distance |z_i - z_j| and d_P the physical distance between positions (x, y):
+
+        D_topo   = mean_{i<j} (d_H / max d_H) * exp(-k * d_P / max d_P)      (k = 50)
+        D_metric = mean_{i<j} |d_fit - d_P| / max d_P
+
+    where d_fit = |f(z_i) - f(z_j)| and f is the affine map latent -> position fitted by
+    least squares on all points. D_topo is large when places close in the room are far
+    apart in z; D_metric when distances in z, once mapped affinely to the room, are wrong.
+    Lower is better for both. Each is computed with d_P Euclidean and with d_P the geodesic
+    distance inside the room (:func:`geodesic_distance`; the same in ``simple``).
+    Heading is left out of d_P on purpose: the paper's claim is about the topology of
+    *space* (where the agent is), and a heading term would need an arbitrary px-per-radian
+    weight. NaN when z or the positions are all equal.
+
+    Returns ``d_topo_euclid, d_topo_geo, d_metric_euclid, d_metric_geo``.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    room = _room(room)
+    z, poses = _check(z, poses, size=room.size)
+    k = _check_positive(k, "k")
+    return _laflaquiere(_Pairs(z, poses, room, max_points, seed), z, poses, k)
+
+
+def _geo_vs_euc(P: _Pairs, max_dtheta):
+    keep = P.dtheta < max_dtheta
+    rho_g = _spearman(P.d_h[keep], P.d_g[keep])
+    rho_e = _spearman(P.d_h[keep], P.d_e[keep])
+    return {"rho_geo": rho_g, "rho_euclid": rho_e, "rho_geo_minus_euclid": rho_g - rho_e}
+
+
+def geodesic_vs_euclidean(z, poses, room, max_dtheta: float = math.pi / 8, seed: int = 0,
+                          max_points: int | None = MAX_PAIR_POINTS) -> dict:
+    """Does latent distance follow the geodesic (around the wall) or the straight-line distance?
+
+    Over heading-matched pairs, |wrap(θ_i - θ_j)| < ``max_dtheta``, of at most ``max_points``
+    points (seeded subsample):
+
+        rho_geo    = Spearman(|z_i - z_j|, d_G(p_i, p_j))
+        rho_euclid = Spearman(|z_i - z_j|, |p_i - p_j|)
+        rho_geo_minus_euclid = rho_geo - rho_euclid
+
+    with p = (x, y) and d_G from :func:`geodesic_distance`. A positive difference means z
+    "knows" the wall: points on either side of it are as far apart in z as the walk around
+    it. In ``simple`` d_G = |p_i - p_j| and the difference is exactly 0. NaN when z is constant.
+
+    Returns ``rho_geo, rho_euclid, rho_geo_minus_euclid``.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    room = _room(room)
+    z, poses = _check(z, poses, size=room.size)
+    max_dtheta = _check_positive(max_dtheta, "max_dtheta")
+    return _geo_vs_euc(_Pairs(z, poses, room, max_points, seed), max_dtheta)
+
+
+# ------------------------------------------------------------------ wall
+def wall_discontinuity(z, poses, room, max_dtheta: float = math.pi / 8, max_dist: float = 40.0,
+                       bins: int = 8, min_pairs: int = 5, min_across: int = 20, seed: int = 0,
+                       max_points: int | None = MAX_LOCAL_POINTS) -> dict:
+    """Is z torn apart along the middle wall?
+
+    Take heading-matched pairs (|wrap(Δθ)| < ``max_dtheta``) closer than ``max_dist`` px
+    (Euclidean, positions only), from at most ``max_points`` points (seeded subsample).
+
+    - *across* pairs: the straight segment between them is blocked by the middle wall
+      (:func:`blocked_by_wall`; in ``simple`` by the virtual wall x = 100 with the same
+      passage, the control);
+    - *same side* pairs: both points on the same side of x = 100 and, so that both groups
+      come from the same part of the room, both within ``max_dist`` of the line x = 100.
+
+    Euclidean distance is matched by cutting [0, max_dist] into ``bins`` bins; in each bin b
+    with at least ``min_pairs`` pairs in both groups,
+
+        r_b = median(|z_i - z_j| over across pairs in b) / median(|z_i - z_j| over same-side pairs in b)
+
+    and the index is the mean of r_b weighted by the number of across pairs n_b:
+
+        wall_index = Σ_b n_b r_b / Σ_b n_b.
+
+    ≈ 1: no discontinuity (pairs across the wall are as close in z as pairs at the same
+    distance on one side); > 1: the wall separates the two sides in z. ``n_across`` is the
+    number of across pairs used. ``wall_index`` is NaN (not an error) when fewer than
+    ``min_across`` across pairs fall in usable bins, e.g. when the agent rarely came near
+    the wall, or z is constant.
+
+    Returns ``wall_index, n_across``.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    room = _room(room)
+    z, poses = _check(z, poses, size=room.size)
+    max_dtheta = _check_positive(max_dtheta, "max_dtheta")
+    max_dist = _check_positive(max_dist, "max_dist")
+    bins = _check_positive(bins, "bins", integer=True)
+    idx = _subsample(len(z), max_points, seed)
+    z, poses = z[idx], poses[idx]
+    pos = poses[:, :2]
+    pairs = cKDTree(pos).query_pairs(max_dist, output_type="ndarray")
+    nan = {"wall_index": math.nan, "n_across": 0.0}
+    if len(pairs) == 0:
+        return nan
+    i, j = pairs[:, 0], pairs[:, 1]
+    keep = np.abs(_wrap(poses[i, 2] - poses[j, 2])) < max_dtheta
+    i, j = i[keep], j[keep]
+    d_e = np.linalg.norm(pos[i] - pos[j], axis=1)
+    keep = d_e < max_dist
+    i, j, d_e = i[keep], j[keep], d_e[keep]
+    d_h = np.linalg.norm(z[i] - z[j], axis=1)
+    across = blocked_by_wall(pos[i], pos[j], room, virtual_wall=True)
+    si, sj = pos[i, 0] - WALL_X, pos[j, 0] - WALL_X
+    same = (si * sj > 0) & (np.abs(si) < max_dist) & (np.abs(sj) < max_dist)
+    b = np.minimum((d_e / max_dist * bins).astype(int), bins - 1)
+    num = den = 0.0
+    for k in range(bins):
+        a, s = d_h[across & (b == k)], d_h[same & (b == k)]
+        if len(a) < min_pairs or len(s) < min_pairs:
+            continue
+        med_s = np.median(s)
+        if med_s <= 0:
+            continue
+        num += len(a) * np.median(a) / med_s
+        den += len(a)
+    if den < min_across:
+        return {"wall_index": math.nan, "n_across": float(den)}
+    return {"wall_index": float(num / den), "n_across": float(den)}
+
+
+# ------------------------------------------------------------------ shape across runs
+def cell_means(z, poses, bins=(4, 4, 4), size: float = SIZE):
+    """Mean latent state in each occupied cell of a common pose grid.
+
+    The pose space x in [0, size], y in [0, size], θ in [-π, π) (θ wrapped first) is cut into
+    ``bins = (bx, by, bθ)`` equal cells; the cell of a pose is
+    ``id = (ix * by + iy) * bθ + iθ`` with ix = floor(bx * x / size) (clipped to bx - 1), and
+    likewise for y and θ. For each occupied cell c,
+
+        mean_c = (1 / |c|) Σ_{t in c} z_t.
+
+    Returns ``(cell_ids, means)``: sorted int array (C,) and float array (C, d).
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    z, poses = _check(z, poses, size=size)
+    try:
+        bins = tuple(int(_check_positive(b, "bins", integer=True)) for b in bins)
+    except TypeError:
+        raise InputError(f"bins must be three positive integers (bx, by, btheta), got {bins!r}") from None
+    if len(bins) != 3:
+        raise InputError(f"bins must be three positive integers (bx, by, btheta), got {bins!r}")
+    bx, by, bt = bins
+    ix = np.clip((poses[:, 0] / size * bx).astype(int), 0, bx - 1)
+    iy = np.clip((poses[:, 1] / size * by).astype(int), 0, by - 1)
+    it = np.clip(((_wrap(poses[:, 2]) + np.pi) / (2 * np.pi) * bt).astype(int), 0, bt - 1)
+    cell = (ix * by + iy) * bt + it
+    ids, inverse, counts = np.unique(cell, return_inverse=True, return_counts=True)
+    means = np.zeros((len(ids), z.shape[1]))
+    np.add.at(means, inverse, z)
+    return ids.astype(np.int64), means / counts[:, None]
+
+
+def shape_similarity(z_a, poses_a, z_b, poses_b, bins=(4, 4, 4), min_cells: int = 10,
+                     size: float = SIZE) -> float:
+    """Do two runs (rooms, seeds, conditions) give the same latent shape?
+
+    Both runs are reduced to mean latents per pose cell (:func:`cell_means`, common grid).
+    On the C cells occupied in both runs,
+
+        similarity = Spearman(upper triangle of D_a, upper triangle of D_b)
+
+    with D_r[c, c'] = |mean_c - mean_c'| in run r's latent space. It is unchanged by any
+    rotation, translation or scaling of either z (and by their dimensions differing): 1 means
+    the two latent clouds order their cell-to-cell distances identically, 0 unrelated.
+    NaN when fewer than ``min_cells`` cells are common to both runs.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    ids_a, m_a = cell_means(z_a, poses_a, bins, size)
+    ids_b, m_b = cell_means(z_b, poses_b, bins, size)
+    common, ia, ib = np.intersect1d(ids_a, ids_b, return_indices=True)
+    if len(common) < max(min_cells, 3):
+        return math.nan
+    return _spearman(pdist(m_a[ia]), pdist(m_b[ib]))
+
+
+# ------------------------------------------------------------------ flatness
+def _flatness(z, poses, seed, folds, k):
+    F = np.column_stack([poses[:, 0], poses[:, 1], np.cos(poses[:, 2]), np.sin(poses[:, 2])])
+    Z = StandardScaler().fit_transform(z)
+    keep = np.std(z, axis=0) > 0  # a constant dimension carries no shape
+    if not np.any(keep):
+        return {"flat_affine_r2": math.nan, "flat_knn_r2": math.nan, "flatness": math.nan}
+    Z = Z[:, keep]
+    r2 = {}
+    for tag, model in (("affine", LinearRegression()), ("knn", KNeighborsRegressor(n_neighbors=k))):
+        pred = _cv_r2(F, Z, model, folds, seed)
+        r2[tag] = float(r2_score(Z, pred, multioutput="uniform_average"))
+    ratio = r2["affine"] / r2["knn"] if r2["knn"] > _FLAT_MIN_KNN else math.nan
+    return {"flat_affine_r2": r2["affine"], "flat_knn_r2": r2["knn"], "flatness": ratio}
+
+
+_FLAT_MIN_KNN = 0.1
+
+
+def flatness(z, poses, seed: int = 0, folds: int = 5, k: int = 10, max_points: int | None = 20000) -> dict:
+    """Is z a flat (affine) image of the pose, or a bent one? (The paper's "flat rectangle"
+    against "crescent".)
+
+    With pose features f = (x, y, cos θ, sin θ) and z standardized per dimension, predict z
+    from f with an affine map (LinearRegression) and with a nonlinear one
+    (KNeighborsRegressor(k) on standardized features), both cross-validated
+    (KFold(folds, shuffle=True, random_state=seed), pooled out-of-fold R², uniform average
+    over z's dimensions):
+
+        flatness = flat_affine_r2 / flat_knn_r2.
+
+    Near 1: everything in z that the pose explains, an affine function of the pose explains
+    (a flat sheet, possibly rotated and stretched). Lower: z depends on the pose through a
+    curve (a crescent, a fold). Our choice and its limits: heading counts as the circle
+    (cos θ, sin θ), so an ellipse in z for heading is "flat" but a raw angle is not; kNN
+    smooths sharp tears, so a z torn at the wall lowers flatness only a little; the ratio
+    mixes shape with how much of z the pose explains at all, and is NaN when kNN explains
+    less than 10 % of z (z hardly depends on the pose, so it has no shape to measure).
+    Constant dimensions of z are dropped.
+
+    Returns ``flat_affine_r2, flat_knn_r2, flatness``.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    z, poses = _check(z, poses, size=None)
+    folds = _check_positive(folds, "folds", integer=True)
+    k = _check_positive(k, "k", integer=True)
+    idx = _subsample(len(z), max_points, seed)
+    z, poses = z[idx], poses[idx]
+    if folds < 2 or len(z) * (folds - 1) // folds < k:
+        raise InputError(f"folds={folds} and k={k} need at least 2 folds and {k} training points per fold "
+                         f"(got {len(z)} points)")
+    return _flatness(z, poses, seed, folds, k)
+
+
+# ------------------------------------------------------------------ all
+_DECODING_KEYS = ("r2_x_linear", "r2_y_linear", "r2_heading_linear", "r2_x_knn", "r2_y_knn", "r2_heading_knn")
+_LAFLAQUIERE_KEYS = ("d_topo_euclid", "d_topo_geo", "d_metric_euclid", "d_metric_geo")
+
+METRIC_KEYS = _DECODING_KEYS + _LAFLAQUIERE_KEYS + (
+    "rho_geo", "rho_euclid", "rho_geo_minus_euclid",
+    "wall_index", "n_across",
+    "flat_affine_r2", "flat_knn_r2", "flatness",
+)
+"""The keys of :func:`all_metrics`, in order (the sweep's CSV columns)."""
+
+DESCRIPTIONS = {
+    "r2_x_linear": "R² of x decoded linearly from z (5-fold CV)",
+    "r2_y_linear": "R² of y decoded linearly from z (5-fold CV)",
+    "r2_heading_linear": "R² of heading (cos, sin) decoded linearly from z (5-fold CV)",
+    "r2_x_knn": "R² of x decoded from z by 10-nearest neighbours (5-fold CV)",
+    "r2_y_knn": "R² of y decoded from z by 10-nearest neighbours (5-fold CV)",
+    "r2_heading_knn": "R² of heading (cos, sin) decoded from z by 10-nearest neighbours (5-fold CV)",
+    "d_topo_euclid": "Topology error D_topo, straight-line distances (lower is better)",
+    "d_topo_geo": "Topology error D_topo, distances inside the room (lower is better)",
+    "d_metric_euclid": "Metric error D_metric of an affine z -> position fit, straight-line distances (lower is better)",
+    "d_metric_geo": "Metric error D_metric of an affine z -> position fit, distances inside the room (lower is better)",
+    "rho_geo": "Spearman correlation of latent distance with distance inside the room (heading-matched pairs)",
+    "rho_euclid": "Spearman correlation of latent distance with straight-line distance (heading-matched pairs)",
+    "rho_geo_minus_euclid": "rho_geo - rho_euclid: > 0 when z follows walks around the wall",
+    "wall_index": "Latent distance across the wall / on one side at equal distance (1: no wall in z)",
+    "n_across": "Number of close heading-matched pairs across the wall behind wall_index",
+    "flat_affine_r2": "R² of z predicted by an affine function of (x, y, cos, sin) (5-fold CV)",
+    "flat_knn_r2": "R² of z predicted by 10-nearest neighbours in (x, y, cos, sin) (5-fold CV)",
+    "flatness": "flat_affine_r2 / flat_knn_r2: 1 for a flat image of the pose, lower when curved",
+}
+"""One-line human description of each key of :data:`METRIC_KEYS` (for tables)."""
+
+
+def all_metrics(z, poses, room, seed: int = 0) -> dict:
+    """Every single-run metric as one flat dict of floats, keys :data:`METRIC_KEYS` in order.
+
+    It is :func:`decoding_r2`, :func:`laflaquiere_errors`, :func:`geodesic_vs_euclidean`
+    (both on the same seeded subsample of pairs), :func:`wall_discontinuity` and
+    :func:`flatness` with their defaults; see those for the formulas. Some values may be
+    NaN (e.g. ``wall_index`` with too few pairs across the wall). One CSV row of the sweep.
+
+    Explained in the book chapter "Measuring topology and going further".
+    """
+    room = _room(room)
+    z, poses = _check(z, poses, size=room.size)
+    out = {}
+    out.update(decoding_r2(z, poses, seed=seed))
+    pairs = _Pairs(z, poses, room, MAX_PAIR_POINTS, seed)
+    out.update(_laflaquiere(pairs, z, poses, 50.0))
+    out.update(_geo_vs_euc(pairs, math.pi / 8))
+    del pairs
+    out.update(wall_discontinuity(z, poses, room, seed=seed))
+    out.update(flatness(z, poses, seed=seed))
+    return {key: float(out[key]) for key in METRIC_KEYS}
