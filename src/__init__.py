@@ -7,6 +7,9 @@ Public API (see the book's chapters for each part)::
     images = src.render(room, poses)             # camera.py  - "Building the rooms"
     traj = src.collect(room, steps=10_000)       # world.py   - "Sensorimotor data"
     env = src.FlatlandEnv(room="wall")           # world.py   - a gymnasium.Env
+    run = src.train(src.TrainConfig(room="wall"))  # model.py, train.py - "The predictive model and training"
+    z, poses = src.encode(run.model, traj)       # train.py   - "What the agent learned"
+    src.metrics.all_metrics(z, poses, room)      # metrics.py - "Measuring topology and going further"
 """
 __version__ = "0.1.0"
 
@@ -15,6 +18,10 @@ from .data import Trajectory
 from .errors import InputError
 from .rooms import ROOM_NAMES, Room, Wall, make_room
 from .world import FlatlandEnv, World, collect
+from .model import ModelConfig, PredictiveModel
+from .train import Run, TrainConfig, encode, load_run, predict, train
+from . import metrics
 
 __all__ = ["__version__", "make_room", "Room", "Wall", "ROOM_NAMES", "render", "cast", "collect",
-           "Trajectory", "FlatlandEnv", "World", "InputError"]
+           "Trajectory", "FlatlandEnv", "World", "InputError", "ModelConfig", "PredictiveModel",
+           "TrainConfig", "Run", "train", "encode", "predict", "load_run", "metrics"]

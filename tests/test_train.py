@@ -1,0 +1,170 @@
+"""The predictive model and its training: shapes, exactness of the shared-frame step,
+seeding, the action conditions, run folders and bad input."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+import src
+from src.data import condition_actions, window_starts
+from src.model import ModelConfig, PredictiveModel
+from src.train import (TrainConfig, encode, load_model, load_run, make_batches, train, window_index,
+                       window_loss, _tensors)
+
+
+@pytest.fixture(scope="module")
+def traj():
+    return src.collect("invisible_wall", steps=600, seed=0)
+
+
+def tiny(**kw):
+    base = dict(room="invisible_wall", steps=600, epochs=2, batch_size=64, run_length=16, progress=False, threads=1)
+    base.update(kw)
+    return TrainConfig(**base)
+
+
+def test_shapes():
+    for state in (3, 16):
+        model = PredictiveModel(ModelConfig(state_dim=state))
+        pred, z = model(torch.rand(5, 14, 3, 256), torch.rand(5, 14, 2))
+        assert pred.shape == (5, 3, 256) and z.shape == (5, state)
+        assert 0 <= pred.min() and pred.max() <= 1
+    codes = PredictiveModel().encoder(torch.rand(7, 3, 256))
+    assert codes.shape == (7, 3)
+
+
+def test_window_index_and_runs():
+    starts = np.arange(100, 140)
+    frames, inputs, targets = window_index(starts, 15)
+    assert len(frames) == 40 + 13  # each of the shared frames once
+    np.testing.assert_array_equal(frames[inputs], starts[:, None] + np.arange(14))
+    np.testing.assert_array_equal(targets, starts + 14)
+    batches = make_batches(np.arange(1000), 32, 128, np.random.default_rng(0))
+    assert sorted(np.concatenate(batches).tolist()) == list(range(1000)), "every window once per epoch"
+    runs = np.concatenate(batches).reshape(-1)[: 32]
+    assert (np.diff(runs) == 1).all(), "windows inside a run stay consecutive"
+
+
+def test_time_split_is_clean():
+    train_s, val_s = window_starts(10_000, 15)
+    assert train_s[-1] + 14 < val_s[0], "no validation window shares a frame with a training window"
+    assert len(train_s) == 6667 - 14 and val_s[0] == 6667 and val_s[-1] == 10_000 - 15
+
+
+def test_shared_step_equals_naive_step(traj):
+    torch.manual_seed(0)
+    model = PredictiveModel()
+    obs, act = _tensors(traj, TrainConfig(actions="real"), torch.device("cpu"))
+    starts = np.concatenate([np.arange(10, 42), np.arange(200, 232), np.arange(300, 310)])
+    grads = []
+    for shared in (True, False):
+        model.zero_grad()
+        loss, _, _ = window_loss(model, obs, act, starts, 15, shared=shared)
+        loss.backward()
+        grads.append((loss.item(), [p.grad.clone() for p in model.parameters()]))
+    (l1, g1), (l2, g2) = grads
+    assert l1 == pytest.approx(l2, rel=1e-5, abs=1e-7)
+    for a, b in zip(g1, g2):
+        torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-7)
+
+
+def test_action_conditions():
+    a = src.collect("simple", steps=300, seed=1).actions
+    assert not condition_actions(a, "zero").any()
+    sh = condition_actions(a, "shuffled", seed=3)
+    assert not np.array_equal(sh, a)
+    assert sorted(map(tuple, sh)) == sorted(map(tuple, a)), "same multiset of rows"
+    np.testing.assert_array_equal(sh, condition_actions(a, "shuffled", seed=3))
+    assert not np.array_equal(sh, condition_actions(a, "shuffled", seed=4))
+    np.testing.assert_array_equal(condition_actions(a, "real"), a)
+    with pytest.raises(src.InputError, match="real, zero, shuffled"):
+        condition_actions(a, "reversed")
+
+
+def test_tiny_model_overfits_tiny_data():
+    tr = src.collect("simple", steps=120, seed=2)
+    cfg = tiny(room="simple", steps=120, epochs=150, lr=1e-2, lr_final=1e-3, batch_size=32, run_length=8)
+    run = train(cfg, tr)
+    h = run.history
+    assert h["train"][-1] < 0.5 * h["train"][0]
+    assert h["train"][-1] < h["reference"]["mean_image"] * 0.5
+
+
+def test_same_seed_same_losses():
+    a, b = train(tiny()).history, train(tiny()).history
+    assert a["train"] == b["train"] and a["val"] == b["val"]
+    c = train(tiny(seed=1)).history
+    assert c["train"] != a["train"]
+
+
+def test_save_load_gives_identical_z(tmp_path, traj):
+    run = train(tiny(out=str(tmp_path / "run")), traj)
+    for name in ("config.json", "model.pt", "history.json", "latents.npz"):
+        assert (tmp_path / "run" / name).is_file()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "no temporary folder left"
+    back = load_run(tmp_path / "run")
+    z1, p1 = encode(run.model, traj, "real")
+    z2, p2 = encode(back.model, traj, "real")
+    np.testing.assert_array_equal(z1, z2)
+    np.testing.assert_array_equal(p1, p2)
+    lat = back.latents
+    n_val = len(window_starts(600, 15)[1])
+    assert lat["z"].shape == (n_val, 3) and lat["poses"].shape == (n_val, 3)
+    np.testing.assert_allclose(lat["z"], z1[lat["starts"]], atol=1e-6)
+    assert lat["pred"].shape == lat["target"].shape == (6, 3, 256) and lat["recent"].shape == (6, 3, 3, 256)
+    cfg = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert cfg["train"]["seed"] == 0 and cfg["model"]["state_dim"] == 3
+    assert back.history["reference"]["copy_last"] > 0
+
+
+def test_reference_losses_are_what_they_say(traj):
+    run = train(tiny(epochs=1), traj)
+    _, val = window_starts(600, 15)
+    obs = traj.observations
+    copy = ((obs[val + 14] - obs[val + 13]) ** 2).mean()
+    assert run.history["reference"]["copy_last"] == pytest.approx(copy, rel=1e-5)
+
+
+def test_bad_inputs(tmp_path, traj):
+    with pytest.raises(src.InputError, match="unknown action condition"):
+        train(tiny(actions="backwards"))
+    with pytest.raises(src.InputError, match="n must be"):
+        train(tiny(n=1))
+    with pytest.raises(src.InputError, match="too short"):
+        train(tiny(steps=30))
+    bad = tmp_path / "model.pt"
+    bad.write_bytes(b"garbage")
+    with pytest.raises(src.InputError, match="corrupt"):
+        load_model(bad)
+    torch.save(PredictiveModel(ModelConfig(state_dim=16)).state_dict(), tmp_path / "m16.pt")
+    with pytest.raises(src.InputError, match="does not match"):
+        load_model(tmp_path / "m16.pt", ModelConfig(state_dim=3))
+    out = tmp_path / "other"
+    train(tiny(out=str(out), epochs=1), traj)
+    with pytest.raises(src.InputError, match="another run"):
+        train(tiny(out=str(out), seed=5, epochs=1))
+    train(tiny(out=str(out), seed=5, epochs=1, overwrite=True))
+    assert json.loads((out / "config.json").read_text())["train"]["seed"] == 5
+
+
+def run_cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "src", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_cli_train_smoke_and_errors(tmp_path):
+    out = tmp_path / "runs" / "iw-shuffled-0"
+    args = ["train", "--room", "invisible_wall", "--actions", "shuffled", "--steps", "300", "--epochs", "1",
+            "--threads", "1", "--no-progress", "--out", str(out)]
+    r = run_cli(*args, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (out / "model.pt").is_file() and "best validation MSE" in r.stdout
+    r = run_cli(*args[:-2], "--seed", "3", "--out", str(out), cwd=tmp_path)
+    assert r.returncode == 2 and "another run" in r.stderr and "Traceback" not in r.stderr
+    r = run_cli("train", "--n", "1", "--steps", "300", "--out", str(tmp_path / "x"), cwd=tmp_path)
+    assert r.returncode == 2 and "n must be" in r.stderr
+    r = run_cli("train", "--device", "cuda", "--steps", "300", "--epochs", "1", "--out", str(tmp_path / "y"), cwd=tmp_path)
+    if not torch.cuda.is_available():
+        assert r.returncode == 2 and "CUDA" in r.stderr
