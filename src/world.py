@@ -181,16 +181,30 @@ def collect(room, steps: int = 10_000, seed: int = 0, policy: str = "random", fo
     (-1: free, or a turn). The seed fixes the start pose and every action; two rooms with
     the same geometry (``wall`` and ``invisible_wall``) give identical trajectories.
     """
-    from .data import Trajectory, world_settings  # data imports world: keep the cycle lazy
-
     room = as_room(room)
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
         raise InputError(f"steps must be a whole number >= 1, got {steps!r}")
-    steps = int(steps)
     start_rng, action_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
-    actions = random_actions(steps, action_rng, policy)
+    actions = random_actions(int(steps), action_rng, policy)
+    start = World(room, radius).random_pose(start_rng)
+    return walk(room, start, actions, fog=fog, radius=radius, progress=progress,
+                meta=dict(seed=int(seed), policy=policy))
+
+
+def walk(room, start, actions, fog: float | None = None, radius: float = RADIUS, progress: bool = False,
+         meta: dict | None = None):
+    """Step the world from pose ``start`` through the given ``actions`` (T, 2) (v, w) with
+    the unused entry 0; return the :class:`~src.data.Trajectory` of T steps. This is what
+    :func:`collect` does with random actions; use it for hand-made walks."""
+    from .data import Trajectory, world_settings  # data imports world: keep the cycle lazy
+
+    room = as_room(room)
+    actions = np.asarray(actions, dtype=np.float32)
+    if actions.ndim != 2 or actions.shape[1] != 2 or len(actions) < 1 or not np.all(np.isfinite(actions)):
+        raise InputError(f"actions must be a finite (T, 2) array with T >= 1, got shape {actions.shape}")
     world = World(room, radius)
-    world.place(world.random_pose(start_rng))
+    world.place(start)
+    steps = len(actions)
     poses = np.empty((steps, 3))
     blocked = np.empty(steps, dtype=np.int16)
     act64 = actions.astype(np.float64)
@@ -202,8 +216,10 @@ def collect(room, steps: int = 10_000, seed: int = 0, policy: str = "random", fo
         poses[t] = world.pose
         blocked[t] = world.step(act64[t, 0], act64[t, 1])
     obs = render(room, poses, fog=fog)
-    meta = dict(room=room.name, seed=int(seed), steps=steps, policy=policy, **world_settings(radius, fog))
-    return Trajectory(obs, actions, poses.astype(np.float32), blocked, meta)
+    info = dict(room=room.name, seed=None, steps=steps, policy="hand-made")
+    info.update(meta or {})
+    info.update(world_settings(radius, fog))
+    return Trajectory(obs, actions, poses.astype(np.float32), blocked, info)
 
 
 class FlatlandEnv(gym.Env):
@@ -267,4 +283,4 @@ class FlatlandEnv(gym.Env):
         return top_down_array(self.room, pose=self.world.pose, trajectory=np.array(self._trail))
 
 
-__all__ = ["World", "FlatlandEnv", "collect", "random_actions", "RADIUS", "FOV", "P_MOVE"]
+__all__ = ["World", "FlatlandEnv", "collect", "walk", "random_actions", "RADIUS", "FOV", "P_MOVE"]

@@ -1,0 +1,93 @@
+"""The invisible-wall probes: blocked-move labels, signal counts, window groups, the motion
+fraction and the occupancy resampling."""
+import numpy as np
+import pytest
+
+import src
+from src.probe import (commanded_poses, match_occupancy, middle_walls, motion_fraction, occupancy,
+                       probe_groups, signal_counts)
+from src.world import walk
+
+# A hand-made walk in invisible_wall: push east into the hidden wall's southern piece,
+# turn north, walk to the passage, turn east, cross it, then hit the east wall.
+MOVES = ([(10.0, 0.0)] * 3 + [(0.0, np.pi / 2)] + [(10.0, 0.0)] * 6 + [(0.0, -np.pi / 2)]
+         + [(10.0, 0.0)] * 12)
+
+
+@pytest.fixture(scope="module")
+def hand():
+    return walk("invisible_wall", (84.0, 40.0, 0.0), np.array(MOVES, np.float32))
+
+
+def test_blocked_moves_are_labelled(hand):
+    room = src.make_room("invisible_wall")
+    names = [room.walls[b].name if b >= 0 else None for b in hand.blocked_by]
+    # 84 -> 94 -> 95 (blocked) -> blocked again: the invisible wall stops moves 1 and 2
+    assert names[0] is None and names[1] == names[2] == "middle south"
+    assert hand.poses[3, 0] == pytest.approx(95.0, abs=0.05)
+    assert all(n is None for n in names[3:11]), "the turn and the walk north are free"
+    assert names[-1] == "east (green)", "the last moves push into the visible east wall"
+    # the same walk in simple is never blocked by a middle wall (there is none)
+    simple = walk("simple", (84.0, 40.0, 0.0), np.array(MOVES, np.float32))
+    assert (simple.blocked_by[:10] < 0).all()
+
+
+def test_signal_counts(hand):
+    row = signal_counts(hand, n=5)[0]
+    assert row["crossings"] == 1
+    assert row["blocked_middle"] == 2
+    assert row["blocked_outer"] >= 1
+    assert row["moves"] == len(MOVES) - 2
+    # windows of 5 frames (actions s .. s + 3) holding move 1 or 2: s = 0, 1, 2
+    assert row["windows_with_middle_bump"] == 3
+    assert 0 < row["left_share"] < 1
+    many = signal_counts(src.collect("invisible_wall", 3000, seed=0), lengths=[1000, 3000])
+    assert [r["steps"] for r in many] == [1000, 3000]
+    assert many[0]["blocked_middle"] <= many[1]["blocked_middle"]
+    assert signal_counts(src.collect("simple", 500, seed=0))[0]["blocked_middle"] == 0
+
+
+def test_probe_groups_pick_the_right_windows(hand):
+    g = probe_groups(hand, n=3)
+    last = {k: v + 1 for k, v in g.items()}  # index of each window's last action
+    assert set(last["middle"]) == {1, 2}
+    assert all(hand.actions[i, 0] > 0 and hand.blocked_by[i] < 0 for i in last["free"])
+    assert all(hand.blocked_by[i] >= 0 and i not in (1, 2) for i in last["outer"])
+    turns = {3, 10}
+    assert not (turns & set(np.concatenate(list(last.values())))), "windows ending in a turn are out"
+    assert list(middle_walls("simple")) == [] and len(middle_walls("wall")) == 2
+
+
+def test_commanded_pose_goes_through_invisible_but_stops_at_visible(hand):
+    p = commanded_poses(hand, [1], "invisible_wall")[0]
+    assert p[0] == pytest.approx(hand.poses[1, 0] + 10.0, abs=1e-4)  # through the hidden wall
+    q = commanded_poses(hand, [len(MOVES) - 1], "invisible_wall")[0]
+    assert q[0] == pytest.approx(200.0 - 0.5, abs=1e-4)  # cut before the visible east wall
+
+
+def test_motion_fraction_on_synthetic_predictions():
+    rng = np.random.default_rng(0)
+    last = rng.random((20, 3, 256))
+    full = np.clip(last + rng.normal(0, 0.3, last.shape), 0, 1)
+    assert motion_fraction(last, last, full)["fraction"] == pytest.approx(0.0, abs=1e-12)
+    assert motion_fraction(full, last, full)["fraction"] == pytest.approx(1.0)
+    half = motion_fraction(last + 0.5 * (full - last), last, full)
+    assert half["fraction"] == pytest.approx(0.5) and np.allclose(half["per_window"], 0.5)
+    # a move that does not change the image has no direction: left out
+    full2 = full.copy()
+    full2[0] = last[0]
+    out = motion_fraction(full2, last, full2)
+    assert out["used"] == 19 and np.isnan(out["per_window"][0])
+    with pytest.raises(src.InputError, match="share a shape"):
+        motion_fraction(last[:3], last, full)
+
+
+def test_occupancy_resampling_matches_target():
+    rng = np.random.default_rng(1)
+    source = np.c_[rng.uniform(0, 200, (20000, 2)), np.zeros(20000)]
+    target = np.c_[rng.beta(2, 5, (5000, 2)) * 200, np.zeros(5000)]  # crowded in one corner
+    idx, missing = match_occupancy(source, target, bins=10, seed=0, n=20000)
+    got, want = occupancy(source[idx]), occupancy(target)
+    assert missing == 0
+    assert np.abs(got - want).sum() < 0.05, "total variation below 2.5 %"
+    assert np.abs(occupancy(source) - want).sum() > 0.5, "the control is not trivial"
