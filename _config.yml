@@ -1,11 +1,11 @@
-# Jupyter Book 1 configuration (jupyter-book==1.0.4.post1; Jupyter Book 2 reads myst.yml
-# and needs the internet to build). Build: jupyter-book build .
+# Jupyter Book 1 configuration (jupyter-book==1.0.4.post1; Jupyter Book 2 reads myst.yml and
+# needs the internet to build). Build: jupyter-book build .   (CI: jupyter-book build . -W --keep-going)
 title: "Discovering space topology via sensory-motor prediction"
 author: "The embodied-topology authors"
 copyright: "2026"
 logo: ""
-only_build_toc_files: true
-exclude_patterns: [_build, .ci-venv, .venv, "**/.ipynb_checkpoints", results, runs, data, tests, src, README.md]
+only_build_toc_files: true   # book/STYLE.md and other notes stay out of the book
+exclude_patterns: [_build, .ci, .ci-venv, .venv, .pytest_cache, "**/.pytest_cache", "**/.ipynb_checkpoints", results, runs, data, tests, src, README.md, book/_ext]
 
 execute:
   execute_notebooks: force   # every build runs every chapter against the current src/
@@ -34,10 +34,16 @@ html:
   use_repository_button: true
   use_issues_button: true
   use_edit_page_button: false
-  use_download_button: true
+  use_download_button: true   # offers each chapter's .ipynb (and a PDF print)
 
 sphinx:
+  # plotly.js is served once, offline, as _static/plotly.min.js copied from the installed
+  # plotly package (see book/_ext/plotly_static.py and src/interactive.py). Chapters show
+  # plotly figures with src.interactive.show(fig); a bare fig.show() emits only a MIME type
+  # the book drops, and the build then warns (and fails with -W): that is on purpose.
+  local_extensions:
+    plotly_static: book/_ext
   config:
     bibtex_reference_style: author_year
     html_show_copyright: true
-    suppress_warnings: ["mystnb.unknown_mime_type"]
+    nb_execution_show_tb: true   # a failing cell prints its traceback in the build log

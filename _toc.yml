@@ -1,3 +1,8 @@
-# Table of contents (Jupyter Book 1)
+# Table of contents (Jupyter Book 1). Chapters in reading order; later chapters ('model',
+# 'results', 'ablations', 'invisible', 'metrics') go after book/data.
 format: jb-book
 root: book/index
+chapters:
+  - file: book/embodiment
+  - file: book/rooms
+  - file: book/data

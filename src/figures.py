@@ -1,6 +1,11 @@
-"""Pictures for the book: rooms from above, observation strips (chapter "Building the rooms").
+"""Pictures for the book (matplotlib): rooms from above, observation strips, coverage, actions,
+windows, predictions, learned states and loss curves. Each function's docstring names the
+chapter that uses it; the interactive (plotly) figures live in :mod:`src.interactive`.
 
-Every matplotlib figure has a white background so that it reads in dark mode too.
+Every figure is a :class:`BookFigure` (a matplotlib ``Figure`` made without pyplot, so no GUI
+backend and no global state) with a white background, so that it reads in dark mode too. It
+displays itself in a notebook as a PNG whatever the matplotlib backend (``MPLBACKEND=Agg``
+included), so a chapter shows a figure by ending a cell with it.
 """
 from __future__ import annotations
 
@@ -11,15 +16,31 @@ from .rooms import Room
 from .world import RADIUS, as_room
 
 
-def _new_figure(figsize):
-    from matplotlib.figure import Figure  # no pyplot: no GUI backend, no global state
+from matplotlib.figure import Figure  # no pyplot: no GUI backend, no global state
 
-    return Figure(figsize=figsize, facecolor="white", layout="constrained")
+DPI = 110
+"""Resolution of the PNGs the book shows."""
+
+
+class BookFigure(Figure):
+    """A matplotlib Figure with a white background that shows itself as a PNG in a notebook."""
+
+    def _repr_png_(self):
+        import io
+
+        buf = io.BytesIO()
+        self.savefig(buf, format="png", dpi=DPI, facecolor="white", bbox_inches="tight")
+        return buf.getvalue()
+
+
+def _new_figure(figsize, layout="constrained"):
+    return BookFigure(figsize=figsize, facecolor="white", layout=layout)
 
 
 def draw_room(ax, room, pose=None, trajectory=None, fov: float = FOV, radius: float = RADIUS):
-    """Draw ``room`` from above on ``ax``: walls in their colours, invisible walls dashed,
-    optionally a ``trajectory`` (T, >=2) and the agent at ``pose`` with its field of view."""
+    """Draw ``room`` from above on ``ax`` (chapters "Building the rooms", "Sensorimotor data"):
+    walls in their colours, invisible walls dashed, optionally a ``trajectory`` (T, >=2) and the
+    agent at ``pose`` with its field of view."""
     room = as_room(room)
     ax.set_facecolor("white")
     if trajectory is not None and len(trajectory):
@@ -50,14 +71,15 @@ def draw_room(ax, room, pose=None, trajectory=None, fov: float = FOV, radius: fl
 
 
 def room_figure(room, pose=None, trajectory=None, size: float = 3.2):
-    """A matplotlib Figure of one room from above (see :func:`draw_room`)."""
+    """One room from above (chapter "Building the rooms"; see :func:`draw_room`)."""
     fig = _new_figure((size, size))
     draw_room(fig.add_subplot(), room, pose=pose, trajectory=trajectory)
     return fig
 
 
 def top_down_array(room, pose=None, trajectory=None, dpi: int = 80) -> np.ndarray:
-    """The top-down picture as a uint8 (H, W, 3) array (``FlatlandEnv.render``)."""
+    """The top-down picture as a uint8 (H, W, 3) array (``FlatlandEnv.render``; chapter
+    "Building the rooms")."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     fig = room_figure(room, pose=pose, trajectory=trajectory)
@@ -68,7 +90,8 @@ def top_down_array(room, pose=None, trajectory=None, dpi: int = 80) -> np.ndarra
 
 
 def draw_strip(ax, image, label: str | None = None):
-    """Draw one observation (3, R) as a colour strip on ``ax`` (pixel 0 = left of the view)."""
+    """Draw one observation (3, R) as a colour strip on ``ax``, pixel 0 (the left of the view) on
+    the left (chapters "Embodiment", "Building the rooms"; used by :func:`prediction_figure`)."""
     img = np.clip(np.asarray(image, dtype=float), 0, 1).transpose(1, 0)[None]  # (1, R, 3)
     ax.imshow(np.repeat(img, 12, axis=0), aspect="auto", interpolation="nearest")
     ax.set_yticks([])
@@ -79,7 +102,8 @@ def draw_strip(ax, image, label: str | None = None):
 
 
 def strip_figure(images, labels=None, width: float = 6.0):
-    """Observation strips, one row per image (N, 3, R)."""
+    """Observation strips, one row per image (N, 3, R), with optional row ``labels`` (chapters
+    "Embodiment", "Building the rooms")."""
     images = np.asarray(images)
     fig = _new_figure((width, 0.45 * len(images) + 0.2))
     axes = fig.subplots(len(images), 1, squeeze=False)[:, 0]
@@ -89,8 +113,8 @@ def strip_figure(images, labels=None, width: float = 6.0):
 
 
 def show_figure(room, pose=None, seed: int = 0, steps: int = 300):
-    """The figure behind ``python -m src show``: the room from above with a short random
-    trajectory and the agent, and the image it sees."""
+    """The figure behind ``python -m src show`` (the command line; no chapter): the room from
+    above with a short random trajectory and the agent, and the image it sees."""
     from .camera import render
     from .world import collect
 
@@ -104,5 +128,222 @@ def show_figure(room, pose=None, seed: int = 0, steps: int = 300):
     return fig
 
 
-__all__ = ["draw_room", "room_figure", "top_down_array", "draw_strip", "strip_figure", "show_figure"]
-_ = Room
+
+# --- "Building the rooms" ----------------------------------------------------------------------
+
+def rooms_figure(rooms=("simple", "wall", "invisible_wall"), poses=None, size: float = 2.9):
+    """The rooms side by side from above (chapters "Building the rooms" and the introduction),
+    optionally each with the agent at ``poses[i]``."""
+    rooms = [as_room(r) for r in rooms]
+    fig = _new_figure((size * len(rooms), size + 0.3))
+    axes = fig.subplots(1, len(rooms), squeeze=False)[0]
+    for i, (ax, room) in enumerate(zip(axes, rooms)):
+        draw_room(ax, room, pose=None if poses is None else poses[i])
+    return fig
+
+
+# --- "Sensorimotor data" -----------------------------------------------------------------------
+
+def _poses_of(item):
+    return np.asarray(getattr(item, "poses", item), dtype=np.float64)
+
+
+def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size: float = 3.0):
+    """Where the agent spent its time (chapter "Sensorimotor data"): one 2-D histogram of (x, y)
+    per trajectory, side by side on a shared colour scale (percent of the steps per bin), with
+    the room's walls on top.
+
+    ``trajectories``: a :class:`~src.data.Trajectory`, a poses array (T, >=2) or a list of them;
+    ``rooms``: the rooms (names or :class:`~src.rooms.Room`), by default each trajectory's
+    ``meta["room"]``.
+    """
+    items = trajectories if isinstance(trajectories, (list, tuple)) else [trajectories]
+    if rooms is None:
+        rooms = [getattr(t, "meta", {}).get("room", "simple") for t in items]
+    elif isinstance(rooms, (str, Room)):
+        rooms = [rooms] * len(items)
+    rooms = [as_room(r) for r in rooms]
+    hists = []
+    for item, room in zip(items, rooms):
+        p = _poses_of(item)
+        h, _, _ = np.histogram2d(p[:, 0], p[:, 1], bins=bins, range=[[0, room.size], [0, room.size]])
+        hists.append(100.0 * h / max(len(p), 1))
+    vmax = max(h.max() for h in hists) or 1.0
+    fig = _new_figure((size * len(items) + 0.8, size + 0.3))
+    axes = fig.subplots(1, len(items), squeeze=False)[0]
+    for i, (ax, h, room) in enumerate(zip(axes, hists, rooms)):
+        im = ax.imshow(h.T, origin="lower", extent=(0, room.size, 0, room.size), cmap="viridis",
+                       vmin=0, vmax=vmax, interpolation="nearest", zorder=0)
+        draw_room(ax, room)
+        if titles is not None:
+            ax.set_title(titles[i])
+    fig.colorbar(im, ax=list(axes), label="% of steps per bin", shrink=0.85)
+    return fig
+
+
+def action_figure(actions, title: str | None = None):
+    """The action distribution (chapter "Sensorimotor data"): how many steps move and how many
+    turn, the forward distances v of the moves and the turning angles w of the turns.
+    ``actions``: (T, 2) as (v, w), or a :class:`~src.data.Trajectory`."""
+    from .world import V_MAX, W_MAX
+
+    a = np.asarray(getattr(actions, "actions", actions), dtype=np.float64)
+    turn = a[:, 1] != 0
+    move = ~turn
+    fig = _new_figure((9.0, 2.6))
+    ax0, ax1, ax2 = fig.subplots(1, 3, width_ratios=[0.6, 1, 1])
+    ax0.bar(["move", "turn"], [move.sum(), turn.sum()], color=["tab:blue", "tab:orange"])
+    ax0.set_ylabel("steps")
+    ax1.hist(a[move, 0], bins=20, range=(0, V_MAX), color="tab:blue")
+    ax1.set_xlabel("forward distance v (px)")
+    ax1.set_ylabel("moves")
+    ax2.hist(a[turn, 1], bins=20, range=(-W_MAX, W_MAX), color="tab:orange")
+    ax2.set_xlabel("turn w (rad)")
+    ax2.set_ylabel("turns")
+    for ax in (ax0, ax1, ax2):
+        ax.set_facecolor("white")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def windows_figure(steps: int = 10_000, n: int | None = None):
+    """The windows and the 2:1 time split (chapter "Sensorimotor data"). Top: the whole
+    trajectory, its first two thirds for training and the rest for validation. Bottom: a zoom
+    on the split, where each row is one window of n frames (inputs o_1..o_{n-1} light, target
+    o_n dark); windows that would straddle the split are not used.
+    """
+    from matplotlib.patches import Rectangle
+
+    from .data import WINDOW, split_point, window_starts
+
+    n = WINDOW if n is None else n
+    train, val = window_starts(steps, n)
+    k = split_point(steps)
+    fig = _new_figure((8.0, 4.6))
+    top, bottom = fig.subplots(2, 1, height_ratios=[1, 3.2])
+    top.barh(0, k, left=0, color="tab:blue", height=0.6)
+    top.barh(0, steps - k, left=k, color="tab:orange", height=0.6)
+    top.text(k / 2, 0, f"train: frames 0..{k - 1}, {len(train)} windows", ha="center", va="center", color="white")
+    top.text((k + steps) / 2, 0, f"validation: {k}..{steps - 1}\n{len(val)} windows", ha="center", va="center",
+             color="white", fontsize=9)
+    top.set_xlim(0, steps)
+    top.set_yticks([])
+    top.set_xlabel("time step")
+    top.set_title(f"{steps} steps split 2:1 in time; windows of n = {n}")
+
+    lo, hi = k - n - 8, k + n + 6
+    rows = [s for s in range(lo, hi) if s in set(train[-6:]) or s in set(val[:6])]
+    skipped = [s for s in range(k - n + 1, k)]
+    for r, s in enumerate(rows):
+        colour = "tab:blue" if s < k else "tab:orange"
+        for j in range(n):
+            bottom.add_patch(Rectangle((s + j, r), 0.9, 0.7, color=colour, alpha=1.0 if j == n - 1 else 0.35, lw=0))
+    bottom.axvline(k - 0.05, color="black", lw=1.2, ls="--")
+    bottom.text(k + 0.3, len(rows) + 0.2, "split", va="bottom")
+    bottom.text(lo, len(rows) + 0.2, f"{len(skipped)} windows would straddle the split: not used", va="bottom",
+                fontsize=9)
+    bottom.set_xlim(lo, hi)
+    bottom.set_ylim(-0.4, len(rows) + 1.4)
+    bottom.set_yticks(np.arange(len(rows)) + 0.35, [f"window at {s}" for s in rows], fontsize=8)
+    bottom.set_xlabel("frame (light: inputs $o_1..o_{n-1}$ with their actions; dark: target $o_n$)")
+    return fig
+
+
+# --- later chapters: predictions, learned states, losses ---------------------------------------
+
+def prediction_figure(recent, pred, titles=None, width: float = 6.0):
+    """The paper's Fig. 3 (chapter "Results"): for each of K examples, the last three observations
+    of a window and the prediction of the last one, as rows o_{n-2}, o_{n-1}, o_n, ô_n.
+
+    ``recent``: (K, 3, 3, R), per example (o_13, o_14, o_15) for n = 15; ``pred``: (K, 3, R), the
+    prediction of o_15; ``titles``: K strings (default "example k"), each followed by the
+    example's MSE. Returns a figure with 4 K strip axes.
+    """
+    recent = np.asarray(recent, dtype=np.float64)
+    pred = np.asarray(pred, dtype=np.float64)
+    if recent.ndim != 4 or recent.shape[1:3] != (3, 3) or pred.shape != (recent.shape[0], 3, recent.shape[3]):
+        raise ValueError(f"recent must be (K, 3, 3, R) and pred (K, 3, R), got {recent.shape} and {pred.shape}")
+    K = len(recent)
+    fig = _new_figure((width, 1.75 * K + 0.2))
+    subs = fig.subfigures(K, 1, squeeze=False)[:, 0] if K > 1 else [fig]
+    labels = ["$o_{n-2}$", "$o_{n-1}$", "$o_n$", r"$\hat o_n$"]
+    for k, sub in enumerate(subs):
+        axes = sub.subplots(4, 1)
+        rows = [recent[k, 0], recent[k, 1], recent[k, 2], pred[k]]
+        for ax, img, lab in zip(axes, rows, labels):
+            draw_strip(ax, img, lab)
+        mse = float(np.mean((pred[k] - recent[k, 2]) ** 2))
+        name = f"example {k + 1}" if titles is None else titles[k]
+        axes[0].set_title(f"{name} (MSE {mse:.4f})", fontsize=10)
+    return fig
+
+
+def latent_figure(z, poses, title: str = "", max_points: int = 4000, seed: int = 0, size: float = 3.3):
+    """The paper's Fig. 4 (chapters "Results", "The invisible wall"): the learned states ``z``
+    (N, 3) as a 3-D point cloud in three panels, coloured by the agent's true x, y and heading
+    theta (cyclic colormap 'twilight') from ``poses`` (N, 3). At most ``max_points`` points,
+    drawn at random with ``seed``. Returns a figure with 3 3-D axes and 3 colour bars.
+    """
+    z = np.asarray(z, dtype=np.float64)
+    poses = np.asarray(poses, dtype=np.float64)
+    if z.ndim != 2 or z.shape[1] != 3 or poses.shape != (len(z), 3):
+        raise ValueError(f"z must be (N, 3) and poses (N, 3), got {z.shape} and {poses.shape}")
+    if len(z) > max_points:
+        keep = np.random.default_rng(seed).choice(len(z), max_points, replace=False)
+        z, poses = z[keep], poses[keep]
+    fig = _new_figure((3 * size, size + 0.4))
+    panels = [("x (px)", poses[:, 0], "viridis", None), ("y (px)", poses[:, 1], "cividis", None),
+              ("θ (rad)", poses[:, 2], "twilight", (-np.pi, np.pi))]
+    for i, (label, c, cmap, lim) in enumerate(panels):
+        ax = fig.add_subplot(1, 3, i + 1, projection="3d")
+        ax.set_facecolor("white")
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_pane_color((1, 1, 1, 1))
+        kw = {} if lim is None else dict(vmin=lim[0], vmax=lim[1])
+        sc = ax.scatter(z[:, 0], z[:, 1], z[:, 2], c=c, cmap=cmap, s=3, alpha=0.85, linewidths=0, **kw)
+        ax.set_xlabel("$z_1$")
+        ax.set_ylabel("$z_2$")
+        ax.set_zlabel("$z_3$")
+        ax.tick_params(labelsize=7)
+        ax.set_title(f"coloured by {label.split()[0]}", fontsize=10)
+        fig.colorbar(sc, ax=ax, label=label, orientation="horizontal", shrink=0.7, pad=0.04, aspect=30)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def loss_figure(history, title: str = ""):
+    """Training curves (chapter "The model and its training"): per-epoch training and
+    validation MSE against the two reference predictors, on a log scale.
+
+    ``history``: ``{"train": [...], "val": [...], "reference": {"mean_image": float,
+    "copy_last": float}}`` (``reference`` optional). Returns a figure with one axes.
+    """
+    fig = _new_figure((5.5, 3.4))
+    ax = fig.subplots()
+    ax.set_facecolor("white")
+    for key, colour in (("train", "tab:blue"), ("val", "tab:orange")):
+        values = np.asarray(history.get(key, []), dtype=np.float64)
+        if len(values):
+            ax.plot(np.arange(1, len(values) + 1), values, color=colour, lw=1.8,
+                    label="training" if key == "train" else "validation")
+    ref = history.get("reference") or {}
+    for key, label, style in (("mean_image", "predict the mean image", ":"), ("copy_last", "copy $o_{n-1}$", "--")):
+        if key in ref and ref[key] is not None:
+            ax.axhline(float(ref[key]), color="0.35", ls=style, lw=1.2, label=f"{label} ({float(ref[key]):.3g})")
+    ax.set_yscale("log")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("MSE")
+    ax.legend(fontsize=8, frameon=False)
+    if title:
+        ax.set_title(title)
+    return fig
+
+
+__all__ = ["BookFigure", "draw_room", "room_figure", "rooms_figure", "top_down_array", "draw_strip",
+           "strip_figure", "show_figure", "coverage_figure", "action_figure", "windows_figure",
+           "prediction_figure", "latent_figure", "loss_figure"]
