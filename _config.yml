@@ -38,11 +38,13 @@ html:
 
 sphinx:
   # plotly.js is served once, offline, as _static/plotly.min.js copied from the installed
-  # plotly package (see book/_ext/plotly_static.py and src/interactive.py). Chapters show
+  # plotly package (see book/_ext/offline_assets.py and src/interactive.py). Chapters show
   # plotly figures with src.interactive.show(fig); a bare fig.show() emits only a MIME type
   # the book drops, and the build then warns (and fails with -W): that is on purpose.
+  # The same extension serves MathJax from the django-static-mathjax package when it is
+  # installed (else Sphinx's CDN default stays, and formulas need the internet).
   local_extensions:
-    plotly_static: book/_ext
+    offline_assets: book/_ext
   config:
     bibtex_reference_style: author_year
     html_show_copyright: true

@@ -7,7 +7,7 @@ myst-nb (the book's notebook renderer) drops. The ``notebook`` renderer inlines 
 (~5 MB) into every page; ``notebook_connected`` loads it from a CDN, which fails offline.
 So the chapters call :func:`show` instead of ``fig.show()``:
 
-- **In the book build** the local Sphinx extension ``book/_ext/plotly_static.py`` copies
+- **In the book build** the local Sphinx extension ``book/_ext/offline_assets.py`` copies
   the installed plotly package's own ``plotly/package_data/plotly.min.js`` into the HTML
   ``_static/`` folder, adds a ``<script src="_static/plotly.min.js">`` to the pages that
   hold a plotly figure, and sets the environment variable :data:`BOOK_ENV` (``"1"``) that
@@ -43,7 +43,7 @@ from .camera import FOV
 from .world import RADIUS, as_room
 
 BOOK_ENV = "EMBODIED_TOPOLOGY_BOOK"
-"""Set to ``"1"`` by ``book/_ext/plotly_static.py`` while the book builds: plotly.js is then served
+"""Set to ``"1"`` by ``book/_ext/offline_assets.py`` while the book builds: plotly.js is then served
 once as ``_static/plotly.min.js`` instead of being inlined."""
 TEMPLATE = "plotly_white"
 CONFIG = {"responsive": True, "displaylogo": False}

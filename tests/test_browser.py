@@ -4,7 +4,8 @@ The test serves ``_build/html`` on 127.0.0.1 (http.server in a thread), opens ea
 ``_toc.yml`` in headless Chromium (Debian's ``chromium``) with every other host unresolvable,
 and reads the DOM after the scripts ran (``--dump-dom``). A page passes when it has its title,
 shows no Python traceback, and each ``plotly-graph-div`` holds an ``svg.main-svg`` (plotly drew
-it). The raw HTML must not load plotly from a CDN.
+it). The raw HTML must not load plotly from a CDN. Where the build serves MathJax locally
+(``book/_ext/offline_assets.py``), the formulas must be typeset too.
 
 - If ``_build/html`` is missing or older than the chapters, the book is built first
   (``jupyter-book build .``), once per session.
@@ -218,6 +219,9 @@ def test_page_renders_and_plotly_draws(page, browser, server, built_book):
     failed = [f["id"] for f in parser.figures if "did not load" in f["text"]]
     if failed:
         problems.append(f"plotly figures say plotly.js did not load: {failed}")
+    if re.search(r'<script[^>]*src="[^"]*_static/mathjax/tex-svg\.js', raw) and 'class="math' in raw:
+        if "mjx-container" not in dom:
+            problems.append("the page has formulas but MathJax (served locally) typeset none")
     expected = raw.count('class="plotly-graph-div"')
     if len(parser.figures) != expected:
         problems.append(f"{expected} plotly figures in the HTML but {len(parser.figures)} in the DOM")

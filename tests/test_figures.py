@@ -147,16 +147,25 @@ def test_div_ids_are_deterministic(traj):
 
 def test_sphinx_extension_copies_plotly_js(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(ROOT / "book" / "_ext"))
-    import plotly_static
+    import offline_assets
 
     added = []
-    app = SimpleNamespace(outdir=str(tmp_path), builder=SimpleNamespace(format="html"),
+    config = SimpleNamespace(mathjax_path="https://cdn.example/mathjax.js")
+    app = SimpleNamespace(outdir=str(tmp_path), builder=SimpleNamespace(format="html"), config=config,
                           add_js_file=lambda name, **kw: added.append(name))
-    plotly_static._add_script(app, "p", "page.html", {"body": '<div class="plotly-graph-div">'}, None)
-    plotly_static._add_script(app, "q", "page.html", {"body": "<p>no figure</p>"}, None)
+    offline_assets._add_script(app, "p", "page.html", {"body": '<div class="plotly-graph-div">'}, None)
+    offline_assets._add_script(app, "q", "page.html", {"body": "<p>no figure</p>"}, None)
     assert added == ["plotly.min.js"]
-    plotly_static._copy(app, None)
+    offline_assets._copy(app, None)
     copied = tmp_path / "_static" / "plotly.min.js"
     assert copied.stat().st_size == I.plotly_js_path().stat().st_size
-    assert plotly_static.ENV == I.BOOK_ENV
-    sys.modules.pop("plotly_static", None)
+    assert offline_assets.ENV == I.BOOK_ENV
+
+    offline_assets._config_inited(app, config)
+    if offline_assets.local_mathjax() is None:
+        assert config.mathjax_path.startswith("https://")  # nothing local: the default stays
+    else:
+        assert config.mathjax_path == offline_assets.MATHJAX
+        offline_assets._copy(app, None)
+        assert (tmp_path / "_static" / offline_assets.MATHJAX).is_file()
+    sys.modules.pop("offline_assets", None)
