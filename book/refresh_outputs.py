@@ -5,8 +5,8 @@ Usage (from the repository root, in the project's environment)::
     python book/refresh_outputs.py book/rooms.ipynb [book/data.ipynb ...]
     python book/refresh_outputs.py --check book/*.ipynb   # exit 1 if a file would change
 
-Each notebook is executed top to bottom with nbclient (working directory: the notebook's
-folder, as in the book build). Then:
+Each notebook is executed top to bottom with nbclient, in a kernel of the interpreter that
+runs this script (working directory: the notebook's folder, as in the book build). Then:
 
 - cells tagged ``nbval-check-output`` keep their execution count and their text outputs:
   ``stdout`` streams, and the ``text/plain`` part of results and displays (images, HTML and
@@ -28,10 +28,23 @@ import time
 from pathlib import Path
 
 import nbformat
+from jupyter_client.kernelspec import KernelSpecManager
+from jupyter_client.manager import KernelManager
 from nbclient import NotebookClient
 
 CHECK_TAG = "nbval-check-output"
 BOOK_ENV = "EMBODIED_TOPOLOGY_BOOK"  # src.interactive.BOOK_ENV: keeps plotly outputs light while executing
+
+
+class _CurrentEnv(KernelSpecManager):
+    """Always the ipykernel of this interpreter (as nbval's --nbval-current-env), whatever
+    kernels are installed elsewhere."""
+
+    def get_kernel_spec(self, kernel_name):
+        import ipykernel.kernelspec
+
+        return self.kernel_spec_class(resource_dir=ipykernel.kernelspec.RESOURCES,
+                                      **ipykernel.kernelspec.get_kernel_dict())
 
 
 def keep_text(outputs: list) -> list:
@@ -59,7 +72,8 @@ def refresh(path: Path, timeout: int = 600) -> nbformat.NotebookNode:
     """Execute ``path`` and return the notebook with only the checked outputs kept."""
     nb = nbformat.read(path, as_version=4)
     metadata = copy.deepcopy(nb.metadata)
-    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", record_timing=False,
+    km = KernelManager(kernel_name="current-env", kernel_spec_manager=_CurrentEnv())
+    client = NotebookClient(nb, km=km, timeout=timeout, record_timing=False,
                             resources={"metadata": {"path": str(path.parent.resolve())}})
     client.execute()
     for cell in nb.cells:
