@@ -1,0 +1,431 @@
+"""The invisible wall under the microscope: does the agent learn it, from which signal, and
+what does it take? (book chapter "The invisible wall under the microscope")
+
+``python -m src investigate --out results/invisible --seeds 3 --jobs 2``
+
+1. *Signal counts*: how much evidence of the wall a random walk holds, against its length
+   (:func:`src.probe.signal_counts`).
+2. *Behavioural test*: every model is run on the same held-out windows of an
+   ``invisible_wall`` probe trajectory (30,000 steps, seed 10,000 + seed, never trained on),
+   grouped by what happened to the last move (stopped by the middle wall, stopped by an
+   outer wall, free); the motion fraction says whether the model predicts the move or "no
+   change" (:func:`src.probe.behavioural_test`). Models from ``simple`` see the very same
+   images (the rooms look alike), so they are the reference that cannot know the wall.
+3. *Experience and capacity*: 10k, 30k and 100k steps, 3-d and 16-d state, ``real`` and
+   ``shuffled`` actions. Longer trajectories get fewer epochs (40, 14, 6), so that each run
+   makes at least as many updates as a paper run.
+4. *Coverage control*: ``simple``'s latent states resampled to ``invisible_wall``'s x-y
+   occupancy (:func:`src.probe.match_occupancy`), then measured again.
+5. *Variants* that give the wall more weight without telling the model where it is: a
+   policy of forward runs, predicting the change o_n - o_{n-1}, windows of 30, a loss
+   weighted by the model's own surprise; each with ``shuffled`` and ``zero`` controls.
+
+No variant uses a privileged label (such as "this move was blocked") in training.
+Resumable: each run is a folder with its ``probe.json``; a finished run is skipped.
+"""
+from __future__ import annotations
+
+import functools
+import json
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .cli import arg
+from .errors import InputError, atomic_path, write_json, write_text
+from .probe import GROUPS, behavioural_test, match_occupancy, occupancy, signal_counts
+from .sweep import fmt, interval, run_name, write_csv
+
+PROBE_STEPS = 30_000
+PROBE_SEED = 10_000
+EPOCHS = {10_000: 40, 30_000: 14, 100_000: 6}
+COUNT_LENGTHS = (1_000, 3_000, 10_000, 30_000, 100_000)
+
+SCALE = {f"{s // 1000}k-{d}d": dict(steps=s, state_dim=d, epochs=EPOCHS[s])
+         for s in (10_000, 30_000, 100_000) for d in (3, 16)}
+"""Experience and capacity settings (section 3); ``10k-3d`` is the paper's."""
+VARIANTS = {
+    "runs-policy": dict(policy="runs"),
+    "delta-target": dict(target="delta"),
+    "long-window": dict(n=30),
+    "surprise-loss": dict(weighting="surprise"),
+}
+"""Variants (section 5), each at the paper's 10k steps and 3-d state."""
+DESCRIBE = {
+    "10k-3d": "the paper's setting: 10,000 steps, 3-d state",
+    "runs-policy": "exploration by runs of 3-8 forward moves at v ~ U(5, 10)",
+    "delta-target": "predict the change o_n - o_{n-1} instead of o_n",
+    "long-window": "windows of n = 30 instead of 15",
+    "surprise-loss": "each window's loss weighted by the model's own error on it",
+}
+
+
+@dataclass
+class InvestigateArgs:
+    """Probe the invisible wall: counts, behavioural test, experience, capacity, coverage, variants."""
+
+    out: str = arg("results/invisible", "output folder")
+    seeds: int = arg(3, "seeds 0 .. seeds-1")
+    jobs: int = arg(2, "parallel training processes (one torch thread each)")
+    parts: list[str] = arg(["counts", "scale", "variants", "coverage"], "which parts to run")
+    reuse: str = arg("results", "a sweep's results folder whose identical runs are reused (empty: none)")
+    settings: list[str] = arg([], "only these settings (default: all of section 3 and 5)")
+    probe_steps: int = arg(PROBE_STEPS, "length of the held-out probe trajectory")
+    smoke: bool = arg(False, "a tiny budget (600-step trajectories, 1 epoch) to check the pipeline, not to measure")
+    progress: bool = arg(True, "show a progress bar")
+
+
+def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
+    """(setting, overrides, room, actions, seed) of every training run."""
+    out = []
+    for s in range(a.seeds):
+        if "scale" in a.parts:
+            for label, o in SCALE.items():
+                for room in ("invisible_wall", "simple"):
+                    for c in ("real", "shuffled"):
+                        out.append((label, o, room, c, s))
+        if "variants" in a.parts:
+            for label, o in VARIANTS.items():
+                for room, c in (("invisible_wall", "real"), ("invisible_wall", "shuffled"),
+                                ("invisible_wall", "zero"), ("simple", "real")):
+                    out.append((label, dict(o), room, c, s))
+    if a.settings:
+        unknown = set(a.settings) - set(SCALE) - set(VARIANTS)
+        if unknown:
+            raise InputError(f"unknown setting(s) {', '.join(sorted(unknown))}; choose from {', '.join(list(SCALE) + list(VARIANTS))}")
+        out = [t for t in out if t[0] in a.settings]
+    return out
+
+
+@functools.lru_cache(maxsize=4)
+def probe_trajectory(seed: int, steps: int = PROBE_STEPS):
+    from .world import collect
+
+    return collect("invisible_wall", steps, PROBE_SEED + seed)
+
+
+def _config(a: InvestigateArgs, label, overrides, room, actions, seed):
+    from .train import TrainConfig
+
+    kw = dict(epochs=40, steps=10_000)
+    kw.update(overrides)
+    if a.smoke:
+        kw.update(epochs=1, steps=600 * max(1, kw["steps"] // 10_000) if kw["steps"] <= 30_000 else 1_200)
+    return TrainConfig(room=room, actions=actions, seed=seed, threads=1, progress=False,
+                       out=str(Path(a.out) / "runs" / label / run_name(room, actions, seed)), **kw)
+
+
+def run_task(args) -> dict:
+    """Train (or reuse) one model, then measure its latents and its behaviour."""
+    import torch
+
+    from .metrics import all_metrics
+    from .train import load_run, train
+
+    a, (label, overrides, room, actions, seed) = args
+    torch.set_num_threads(1)
+    config = _config(a, label, overrides, room, actions, seed)
+    folder = Path(config.out)
+    done = folder / "probe.json"
+    if done.is_file():
+        row = json.loads(done.read_text())
+        if row.get("identity") == config.identity():
+            return row
+    run = None
+    for candidate in ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]:
+        try:
+            r = load_run(candidate)
+        except InputError:
+            continue
+        if r.config.identity() == config.identity():
+            run = r
+            break
+    if run is None:
+        config.overwrite = True
+        run = train(config)
+    lat = run.latents
+    row = dict(setting=label, room=room, actions=actions, seed=seed, steps=config.steps, state_dim=config.state_dim,
+               best_val=run.history["best_val"], copy_last=run.history["reference"]["copy_last"],
+               seconds=run.history["seconds"], source=str(run.out))
+    row.update(all_metrics(lat["z"], lat["poses"], room, seed=seed))
+    bt = behavioural_test(run.model, probe_trajectory(seed, a.probe_steps), "invisible_wall",
+                          actions=actions, seed=seed, n=config.n)
+    for g in GROUPS:
+        for k, v in bt[g].items():
+            row[f"{k}_{g}"] = v
+    row["identity"] = config.identity()
+    folder.mkdir(parents=True, exist_ok=True)
+    write_json(done, row)
+    return row
+
+
+def run_all(a: InvestigateArgs) -> list[dict]:
+    todo = tasks(a)
+    rows = []
+    bar = None
+    if a.progress and todo:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(todo), desc="investigate", unit="run")
+    if a.jobs == 1:
+        for t in todo:
+            rows.append(run_task((a, t)))
+            bar and bar.update()
+    else:
+        import multiprocessing as mp
+
+        # the big runs first, so that the two workers finish together
+        order = sorted(todo, key=lambda t: -t[1].get("steps", 10_000))
+        with mp.get_context("spawn").Pool(a.jobs) as pool:
+            for row in pool.imap_unordered(run_task, [(a, t) for t in order]):
+                rows.append(row)
+                bar and bar.update()
+    bar and bar.close()
+    return rows
+
+
+# --- the parts that need no training ------------------------------------------------------
+
+def counts(a: InvestigateArgs) -> list[dict]:
+    """Section 1: evidence of the wall against trajectory length, per seed and policy."""
+    from .world import collect
+
+    rows = []
+    lengths = COUNT_LENGTHS[:2] if a.smoke else COUNT_LENGTHS
+    for policy in ("random", "runs"):
+        for s in range(a.seeds):
+            traj = collect("invisible_wall", max(lengths), s, policy)
+            for r in signal_counts(traj, "invisible_wall", lengths=lengths):
+                rows.append(dict(policy=policy, seed=s, **r))
+    return rows
+
+
+def coverage(a: InvestigateArgs, rows: list[dict]) -> list[dict]:
+    """Section 4: simple's validation latents resampled to invisible_wall's occupancy."""
+    from .metrics import all_metrics
+
+    out = []
+    for s in range(a.seeds):
+        src = [r for r in rows if r["setting"] == "10k-3d" and r["room"] == "simple" and r["actions"] == "real" and r["seed"] == s]
+        tgt = [r for r in rows if r["setting"] == "10k-3d" and r["room"] == "invisible_wall" and r["actions"] == "real" and r["seed"] == s]
+        if not src or not tgt:
+            continue
+        with np.load(Path(src[0]["source"]) / "latents.npz") as f:
+            z, poses = f["z"], f["poses"]
+        with np.load(Path(tgt[0]["source"]) / "latents.npz") as f:
+            tpose = f["poses"]
+        idx, missing = match_occupancy(poses, tpose, bins=10, seed=s)
+        m = all_metrics(z[idx], poses[idx], "simple", seed=s)
+        tv = float(np.abs(occupancy(poses) - occupancy(tpose)).sum() / 2)
+        out.append(dict(seed=s, tv_before=tv, tv_after=float(np.abs(occupancy(poses[idx]) - occupancy(tpose)).sum() / 2),
+                        unmatched_mass=missing, wall_index_resampled=m["wall_index"],
+                        rho_diff_resampled=m["rho_geo_minus_euclid"], wall_index_simple=src[0]["wall_index"],
+                        wall_index_invisible=tgt[0]["wall_index"]))
+    return out
+
+
+# --- summary ----------------------------------------------------------------------------
+
+def _sel(rows, **kw):
+    return [r for r in rows if all(r.get(k) == v for k, v in kw.items())]
+
+
+def _paired(rows, key, a: dict, b: dict):
+    A = {r["seed"]: r[key] for r in _sel(rows, **a)}
+    B = {r["seed"]: r[key] for r in _sel(rows, **b)}
+    return [A[s] - B[s] for s in sorted(set(A) & set(B)) if np.isfinite(A[s]) and np.isfinite(B[s])]
+
+
+def knows_wall(rows, setting: str, actions: str = "real") -> tuple[bool | None, list[float]]:
+    """The invisible_wall model knows the wall if, on the windows stopped by it, its motion
+    fraction is below the simple model's (paired by seed; 95 % interval of the difference < 0).
+    The simple reference is trained with real actions in the variants and with the same
+    condition in the scale settings."""
+    ref = actions if _sel(rows, setting=setting, room="simple", actions=actions) else "real"
+    d = _paired(rows, "motion_middle", dict(setting=setting, room="invisible_wall", actions=actions),
+                dict(setting=setting, room="simple", actions=ref))
+    m, lo, hi, k = interval(d)
+    return ((hi < 0) if k > 1 else None), d
+
+
+def findings(rows, count_rows, cov_rows) -> list[str]:
+    out = []
+    c10 = _sel(count_rows, policy="random", steps=10_000)
+    if c10:
+        out.append(
+            "**Signal.** In 10,000 random steps (the paper's data) the agent crosses the passage "
+            f"{fmt([r['crossings'] for r in c10], 1)} times and {fmt([r['blocked_middle'] for r in c10], 0)} of its moves are "
+            f"stopped by the invisible wall (of {fmt([r['moves'] for r in c10], 0)} moves); "
+            f"{fmt([100 * r['windows_with_middle_bump'] / r['windows'] for r in c10], 1)} % of all windows hold such a bump; "
+            f"share of time left of the wall {fmt([r['left_share'] for r in c10], 2)}. Seeds {len(c10)}, mean [95 % interval].")
+    for setting in list(SCALE) + list(VARIANTS):
+        if not _sel(rows, setting=setting, room="invisible_wall", actions="real"):
+            continue
+        ok, d = knows_wall(rows, setting)
+        iw = _sel(rows, setting=setting, room="invisible_wall", actions="real")
+        sm = _sel(rows, setting=setting, room="simple", actions="real")
+        line = (f"**{setting}** ({DESCRIBE.get(setting, setting.replace('-', ' '))}): motion fraction on moves stopped by "
+                f"the invisible wall: invisible_wall model {fmt([r['motion_middle'] for r in iw], 2)}, simple model "
+                f"{fmt([r['motion_middle'] for r in sm], 2)}; paired difference {fmt(d, 2)} -> "
+                f"{'KNOWS THE WALL' if ok else ('does not know the wall' if ok is False else 'unclear (too few seeds)')}. "
+                f"Control, moves stopped by a visible wall: {fmt([r['motion_outer'] for r in iw], 2)}; free moves "
+                f"{fmt([r['motion_free'] for r in iw], 2)}.")
+        for c in ("shuffled", "zero"):
+            if _sel(rows, setting=setting, room="invisible_wall", actions=c):
+                okc, dc = knows_wall(rows, setting, c)
+                line += f" With {c} actions: difference {fmt(dc, 2)} ({'knows' if okc else 'does not know'})."
+        wi = _paired(rows, "wall_index", dict(setting=setting, room="invisible_wall", actions="real"),
+                     dict(setting=setting, room="simple", actions="real"))
+        line += f" Latent wall index, invisible_wall - simple: {fmt(wi, 2)}."
+        out.append(line)
+    if cov_rows:
+        out.append(
+            "**Coverage control.** simple's latents resampled to invisible_wall's x-y occupancy (total variation "
+            f"{fmt([r['tv_before'] for r in cov_rows], 3)} -> {fmt([r['tv_after'] for r in cov_rows], 3)}): wall index "
+            f"{fmt([r['wall_index_resampled'] for r in cov_rows], 2)} against {fmt([r['wall_index_simple'] for r in cov_rows], 2)} "
+            f"before resampling and {fmt([r['wall_index_invisible'] for r in cov_rows], 2)} for invisible_wall.")
+    return out
+
+
+TABLE_KEYS = ("best_val", "motion_middle", "motion_outer", "motion_free", "pred_mse_middle", "copy_mse_middle",
+              "wall_index", "rho_geo_minus_euclid", "r2_x_knn", "r2_y_knn")
+
+
+def summary_markdown(rows, count_rows, cov_rows, seconds, probe_steps: int = PROBE_STEPS) -> str:
+    lines = ["# The invisible wall under the microscope", "",
+             "Produced by `python -m src investigate`. Every model is tested on the same held-out windows of an "
+             f"`invisible_wall` probe trajectory ({probe_steps:,} steps, seed {PROBE_SEED} + seed). Cells: mean "
+             "[95 % t-interval] over seeds.", ""]
+    if seconds:
+        lines += [f"This call took {seconds / 60:.1f} min of wall time; training took "
+                  f"{sum(r['seconds'] for r in rows) / 60:.1f} min of run time in all "
+                  f"(the longest run {max(r['seconds'] for r in rows) / 60:.1f} min).", ""]
+    lines += ["## Findings", ""] + [f"- {f}" for f in findings(rows, count_rows, cov_rows)] + [""]
+    lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
+              "|" + "---|" * (3 + len(TABLE_KEYS))]
+    for setting in list(SCALE) + list(VARIANTS):
+        for room in ("invisible_wall", "simple"):
+            for c in ("real", "shuffled", "zero"):
+                sel = _sel(rows, setting=setting, room=room, actions=c)
+                if sel:
+                    lines.append(f"| {setting} | {room} | {c} | " + " | ".join(fmt([r[k] for r in sel], 3) for k in TABLE_KEYS) + " |")
+    lines += ["", "## Evidence against trajectory length (random policy, invisible_wall)", "",
+              "| steps | crossings | stopped by the invisible wall | windows with such a bump |", "|---|---|---|---|"]
+    for L in COUNT_LENGTHS:
+        sel = _sel(count_rows, policy="random", steps=L)
+        if sel:
+            lines.append(f"| {L:,} | {fmt([r['crossings'] for r in sel], 1)} | {fmt([r['blocked_middle'] for r in sel], 1)} | "
+                         f"{fmt([r['windows_with_middle_bump'] for r in sel], 1)} |")
+    lines += ["", "Motion fraction: projection of (prediction - o_{n-1}) on (image at the commanded, unblocked pose - "
+              "o_{n-1}), pooled over windows; 0 = predicts no change, 1 = predicts the full move. A blocked move is "
+              "counted when the wall stopped at least half of it.", ""]
+    return "\n".join(lines)
+
+
+def draw(out: Path, rows, count_rows, cov_rows) -> None:
+    """Figures: counts against steps, motion fraction per group and model, metrics against
+    steps, coverage maps."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figdir = out / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+
+    def save(fig, name):
+        FigureCanvasAgg(fig)
+        with atomic_path(figdir / name, ".png") as tmp:
+            fig.savefig(tmp, dpi=110, format="png", facecolor="white")
+
+    if count_rows:
+        fig = Figure(figsize=(9, 3), facecolor="white", layout="constrained")
+        for ax, key, title in zip(fig.subplots(1, 3), ("crossings", "blocked_middle", "windows_with_middle_bump"),
+                                  ("passage crossings", "moves stopped by the invisible wall", "windows holding such a bump")):
+            for policy, col in (("random", "C0"), ("runs", "C1")):
+                m = [interval([r[key] for r in _sel(count_rows, policy=policy, steps=L)]) for L in COUNT_LENGTHS]
+                ax.errorbar(COUNT_LENGTHS, [x[0] for x in m], yerr=[[x[0] - x[1] if np.isfinite(x[1]) else 0 for x in m],
+                            [x[2] - x[0] if np.isfinite(x[2]) else 0 for x in m]], marker="o", color=col, label=policy)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("trajectory length (steps)")
+            ax.set_title(title, fontsize=10)
+        fig.axes[0].legend(title="policy")
+        save(fig, "counts.png")
+    if rows:
+        settings = [s for s in list(SCALE) + list(VARIANTS) if _sel(rows, setting=s)]
+        fig = Figure(figsize=(max(8, 1.3 * len(settings)), 3.4), facecolor="white", layout="constrained")
+        axes = fig.subplots(1, 3, sharey=True)
+        models = [("invisible_wall", "real"), ("simple", "real"), ("invisible_wall", "shuffled"), ("invisible_wall", "zero")]
+        for ax, g in zip(axes, GROUPS):
+            for j, (room, c) in enumerate(models):
+                xs, ms, es = [], [], []
+                for i, s in enumerate(settings):
+                    m, lo, hi, k = interval([r[f"motion_{g}"] for r in _sel(rows, setting=s, room=room, actions=c)])
+                    if k:
+                        xs.append(i + (j - 1.5) * 0.18)
+                        ms.append(m)
+                        es.append(0 if not np.isfinite(lo) else (hi - lo) / 2)
+                ax.errorbar(xs, ms, yerr=es, fmt="o", color=f"C{j}", label=f"{room}, {c}", ms=4)
+            ax.axhline(0, color="0.6", lw=0.8)
+            ax.set_xticks(range(len(settings)))
+            ax.set_xticklabels(settings, rotation=60, fontsize=8)
+            ax.set_title({"middle": "stopped by the invisible wall", "outer": "stopped by a visible wall",
+                          "free": "free moves"}[g], fontsize=10)
+        axes[0].set_ylabel("motion fraction")
+        axes[0].legend(fontsize=7)
+        save(fig, "motion.png")
+        fig = Figure(figsize=(9, 3), facecolor="white", layout="constrained")
+        for ax, key in zip(fig.subplots(1, 3), ("motion_middle", "wall_index", "r2_x_knn")):
+            for d, ls in ((3, "-"), (16, "--")):
+                for room, c, col in (("invisible_wall", "real", "C0"), ("simple", "real", "C1"), ("invisible_wall", "shuffled", "C2")):
+                    steps = [s for s in (10_000, 30_000, 100_000) if _sel(rows, setting=f"{s // 1000}k-{d}d", room=room, actions=c)]
+                    m = [interval([r[key] for r in _sel(rows, setting=f"{s // 1000}k-{d}d", room=room, actions=c)]) for s in steps]
+                    if steps:
+                        ax.errorbar(steps, [x[0] for x in m], yerr=[[x[0] - x[1] if np.isfinite(x[1]) else 0 for x in m],
+                                    [x[2] - x[0] if np.isfinite(x[2]) else 0 for x in m]], color=col, ls=ls, marker="o",
+                                    ms=3, label=f"{room}, {c}, {d}-d")
+            ax.set_xscale("log")
+            ax.set_xlabel("trajectory length (steps)")
+            ax.set_title(key, fontsize=10)
+        fig.axes[0].legend(fontsize=6)
+        save(fig, "scale.png")
+    if cov_rows:
+        from .world import collect
+
+        fig = Figure(figsize=(7, 3.3), facecolor="white", layout="constrained")
+        axes = fig.subplots(1, 2)
+        for ax, room in zip(axes, ("simple", "invisible_wall")):
+            tr = collect(room, 10_000, 0)
+            ax.imshow(occupancy(tr.poses, bins=20).T, origin="lower", extent=[0, 200, 0, 200], cmap="viridis")
+            ax.axvline(100, color="white", ls="--", lw=1)
+            ax.set_title(f"{room}, seed 0: where the agent was", fontsize=9)
+        save(fig, "coverage.png")
+
+
+def cli_investigate(a: InvestigateArgs) -> None:
+    bad = set(a.parts) - {"counts", "scale", "variants", "coverage"}
+    if bad:
+        raise InputError(f"unknown part(s) {', '.join(sorted(bad))}; choose from counts, scale, variants, coverage")
+    if a.seeds < 1 or a.jobs < 1:
+        raise InputError("--seeds and --jobs must be >= 1")
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    count_rows = counts(a) if "counts" in a.parts else []
+    if count_rows:
+        write_csv(out / "counts.csv", count_rows)
+    rows = run_all(a)
+    for r in rows:
+        r.pop("identity", None)
+    if rows:
+        write_csv(out / "probe.csv", rows)
+    cov_rows = coverage(a, rows) if "coverage" in a.parts else []
+    if cov_rows:
+        write_csv(out / "coverage.csv", cov_rows)
+    seconds = time.perf_counter() - t0
+    write_json(out / "investigate.json", {"args": asdict(a), "seconds": seconds})
+    text = summary_markdown(rows, count_rows, cov_rows, seconds, a.probe_steps)
+    write_text(out / "summary.md", text)
+    draw(out, rows, count_rows, cov_rows)
+    print(text.split("## Runs")[0])

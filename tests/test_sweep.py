@@ -1,0 +1,94 @@
+"""The reproduction sweep and the investigation: resuming, summaries, and the shipped results."""
+import json
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from src.sweep import SweepArgs, cli_reproduce, interval, load_rows, sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "results"
+
+
+def tiny_sweep(out, **kw):
+    base = dict(out=str(out), seeds=2, jobs=1, rooms=["simple", "invisible_wall"], conditions=["real", "shuffled"],
+                epochs=1, steps=600, progress=False)
+    base.update(kw)
+    return SweepArgs(**base)
+
+
+def test_sweep_resumes_after_an_interruption(tmp_path):
+    a = tiny_sweep(tmp_path / "res")
+    cli_reproduce(a)
+    runs = tmp_path / "res" / "runs"
+    assert len(list(runs.iterdir())) == 8
+    rows = {(r["room"], r["actions"], r["seed"]): r for r in load_rows(a.out)}
+    stamp = {p.name: (p / "model.pt").stat().st_mtime_ns for p in runs.iterdir()}
+    # interrupt: one run lost its metrics, one never finished (only a temporary folder is left)
+    (runs / "simple-real-1" / "metrics.json").unlink()
+    shutil.rmtree(runs / "invisible_wall-shuffled-0")
+    (runs / ".invisible_wall-shuffled-0.abc123").mkdir()
+    again = sweep(a)
+    assert len(again) == 8
+    after = {p.name: (p / "model.pt").stat().st_mtime_ns for p in runs.iterdir() if not p.name.startswith(".")}
+    redone = {k for k in after if after[k] != stamp.get(k)}
+    assert redone == {"invisible_wall-shuffled-0"}, "finished runs are skipped, the lost one is retrained"
+    for r in again:
+        old = rows[(r["room"], r["actions"], r["seed"])]
+        assert r["best_val"] == pytest.approx(old["best_val"], rel=1e-5), "a rerun gives the same numbers (CSV keeps 6 digits)"
+    cli_reproduce(a)
+    text = (tmp_path / "res" / "summary.md").read_text()
+    assert "## Findings" in text and "(a)" in text and "(b)" in text and "(c)" in text
+    assert (tmp_path / "res" / "figures" / "fig4-invisible_wall-real-0.png").is_file()
+    assert (tmp_path / "res" / "figures" / "fig4-invisible_wall-real-0.html").is_file()
+
+
+def test_interval():
+    m, lo, hi, k = interval([1.0, 2.0, 3.0, float("nan")])
+    assert k == 3 and m == 2.0 and lo < 2 < hi
+    assert interval([])[3] == 0
+
+
+def test_bad_sweep_arguments(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "src", "reproduce", "--out", str(tmp_path), "--rooms", "kitchen"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "unknown room" in r.stderr
+
+
+def test_investigate_smoke(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "src", "investigate", "--out", str(tmp_path / "inv"), "--seeds", "1",
+                        "--jobs", "1", "--settings", "10k-3d", "delta-target", "--probe-steps", "1500", "--smoke",
+                        "--reuse", "", "--no-progress"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    text = (tmp_path / "inv" / "summary.md").read_text()
+    assert "10k-3d" in text and "delta-target" in text
+    for name in ("probe.csv", "counts.csv", "figures/motion.png", "figures/counts.png"):
+        assert (tmp_path / "inv" / name).is_file(), name
+
+
+@pytest.mark.skipif(not (SHIPPED / "runs" / "invisible_wall-real-0" / "metrics.json").is_file(),
+                    reason="no shipped results")
+def test_shipped_results_match_the_code(tmp_path):
+    """Re-run invisible_wall / real / seed 0 exactly as the sweep did; its numbers must match
+    the shipped ones (tolerance: 1e-4 relative on the loss, 0.02 on each metric), so a code
+    change that changes the results forces the shipped results to be regenerated."""
+    import torch
+
+    from src.sweep import _train_config, run_one
+
+    shipped = json.loads((SHIPPED / "runs" / "invisible_wall-real-0" / "metrics.json").read_text())
+    args = json.loads((SHIPPED / "sweep.json").read_text())["args"]
+    a = SweepArgs(**dict(args, out=str(tmp_path)))
+    config = _train_config(a, "invisible_wall", "real", 0, threads=1 if a.jobs > 1 else 2)
+    torch.set_num_threads(config.threads)
+    row = run_one(config)
+    assert row["best_val"] == pytest.approx(shipped["best_val"], rel=1e-4)
+    for key, value in shipped.items():
+        if key in ("seconds", "room", "actions", "seed") or not isinstance(value, float) or math.isnan(value):
+            continue
+        assert row[key] == pytest.approx(value, abs=0.02), key
