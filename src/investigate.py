@@ -54,6 +54,9 @@ VARIANTS = {
     "surprise-loss": dict(weighting="surprise"),
 }
 """Variants (section 5), each at the paper's 10k steps and 3-d state."""
+PRIORITY = ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
+            "100k-16d", "30k-16d", "long-window")
+"""The order in which settings are run."""
 DESCRIBE = {
     "10k-3d": "the paper's setting: 10,000 steps, 3-d state",
     "runs-policy": "exploration by runs of 3-8 forward moves at v ~ U(5, 10)",
@@ -176,8 +179,8 @@ def run_all(a: InvestigateArgs) -> list[dict]:
     else:
         import multiprocessing as mp
 
-        # the big runs first, so that the two workers finish together
-        order = sorted(todo, key=lambda t: -t[1].get("steps", 10_000))
+        # the most telling settings first: a sweep cut short still answers the main questions
+        order = sorted(todo, key=lambda t: (PRIORITY.index(t[0]) if t[0] in PRIORITY else len(PRIORITY), t[4]))
         with mp.get_context("spawn").Pool(a.jobs) as pool:
             for row in pool.imap_unordered(run_task, [(a, t) for t in order]):
                 rows.append(row)
