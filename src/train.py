@@ -67,6 +67,7 @@ class TrainConfig:
     threads: int = arg(2, "torch CPU threads (results are identical for the same seed and thread count)")
     device: str = arg("auto", "auto, cpu or cuda", choices=("auto", "cpu", "cuda"))
     examples: int = arg(6, "validation windows whose images are stored for the paper's Fig. 3")
+    data: str = arg("", "train on this trajectory file (from `collect`) instead of collecting; it must match room, steps, seed, policy and fog")
     out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none")
     overwrite: bool = arg(False, "replace an output folder that holds another run")
     progress: bool = arg(True, "show a progress bar")
@@ -78,7 +79,7 @@ class TrainConfig:
     def identity(self) -> dict:
         """The fields that define the result (not where it is written or how it is shown)."""
         d = asdict(self)
-        for k in ("out", "overwrite", "progress", "device"):
+        for k in ("out", "overwrite", "progress", "device", "data"):
             d.pop(k)
         return d
 
@@ -95,6 +96,16 @@ class TrainConfig:
         if not (self.lr > 0 and self.lr_final > 0):
             raise InputError("learning rates must be positive")
         window_starts(self.steps, self.n)  # n >= 2 and long enough for both splits
+
+
+def load_matching(config: TrainConfig) -> Trajectory:
+    """Load ``config.data`` and check that it is the trajectory ``config`` describes."""
+    traj = Trajectory.load(config.data, room=config.room)
+    want = dict(steps=config.steps, seed=config.seed, policy=config.policy, fog=config.fog)
+    bad = [f"{k} {traj.meta.get(k)!r} (expected {v!r})" for k, v in want.items() if traj.meta.get(k) != v]
+    if bad:
+        raise InputError(f"{config.data} does not match the run: " + ", ".join(bad))
+    return traj
 
 
 @dataclass
@@ -212,6 +223,8 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None) -> Run:
 
     torch.set_num_threads(config.threads)
     device = pick_device(config.device)
+    if trajectory is None and config.data:
+        trajectory = load_matching(config)
     traj = trajectory if trajectory is not None else collect(config.room, config.steps, config.seed, config.policy, config.fog)
     n = config.n
     train_starts, val_starts = window_starts(len(traj), n)

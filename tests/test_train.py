@@ -142,6 +142,15 @@ def test_bad_inputs(tmp_path, traj):
     torch.save(PredictiveModel(ModelConfig(state_dim=16)).state_dict(), tmp_path / "m16.pt")
     with pytest.raises(src.InputError, match="does not match"):
         load_model(tmp_path / "m16.pt", ModelConfig(state_dim=3))
+    data = src.collect("invisible_wall", steps=600, seed=0).save(tmp_path / "iw.npz")
+    with pytest.raises(src.InputError, match="does not match the run: seed 0"):
+        train(tiny(data=str(data), seed=1))
+    with pytest.raises(src.InputError, match="not 'simple'"):
+        train(tiny(data=str(data), room="simple"))
+    (tmp_path / "bad.npz").write_bytes(b"PK broken")
+    with pytest.raises(src.InputError, match="corrupt"):
+        train(tiny(data=str(tmp_path / "bad.npz")))
+    assert train(tiny(data=str(data), epochs=1)).history["train_windows"] > 0
     out = tmp_path / "other"
     train(tiny(out=str(out), epochs=1), traj)
     with pytest.raises(src.InputError, match="another run"):
