@@ -204,6 +204,14 @@ def similarities(out, rows) -> list[dict]:
     return sims
 
 
+def _paired_by_seed(rows, actions: str, key: str = "wall_index"):
+    """(seeds, invisible_wall - simple) of ``key`` under ``actions``, paired by seed."""
+    a = {r["seed"]: r[key] for r in rows if r["room"] == "invisible_wall" and r["actions"] == actions}
+    b = {r["seed"]: r[key] for r in rows if r["room"] == "simple" and r["actions"] == actions}
+    seeds = sorted(s for s in set(a) & set(b) if np.isfinite(a[s]) and np.isfinite(b[s]))
+    return seeds, [a[s] - b[s] for s in seeds]
+
+
 def _verdict(ok: bool | None) -> str:
     return {True: "HOLDS", False: "DOES NOT HOLD", None: "UNCLEAR"}[ok]
 
@@ -212,11 +220,6 @@ def findings(rows, sims) -> list[str]:
     """Plain statements, with numbers, of whether each of the paper's claims holds."""
     def vals(room, actions, key):
         return [r[key] for r in rows if r["room"] == room and r["actions"] == actions]
-
-    def paired(room_a, room_b, actions, key):
-        a = {r["seed"]: r[key] for r in rows if r["room"] == room_a and r["actions"] == actions}
-        b = {r["seed"]: r[key] for r in rows if r["room"] == room_b and r["actions"] == actions}
-        return [a[s] - b[s] for s in sorted(set(a) & set(b))]
 
     out = []
     # (a) flat vs curved
@@ -240,21 +243,34 @@ def findings(rows, sims) -> list[str]:
         f"(b) `invisible_wall`'s latent space closer to `wall`'s than to `simple`'s (real actions): {_verdict(ok_b)}. "
         f"Shape similarity (Spearman of cell-to-cell latent distances): with wall {fmt(list(w.values()))}, "
         f"with simple {fmt(list(s_.values()))}; paired difference {fmt(diff)} (holds if its interval is above 0).")
-    # (c) the invisible wall found with real actions only
-    parts, found = [], {}
+    # (c) the invisible wall found with real actions only. Two tests: is invisible_wall's
+    # wall index above simple's (paired by seed), and is that effect larger with real
+    # actions than with zero or shuffled ones (paired difference of the effects)? A control
+    # whose own interval merely includes 0 is not evidence that its effect is smaller.
+    parts, found, specific = [], {}, {}
+    effect = {c: dict(zip(*_paired_by_seed(rows, c))) for c in CONDITIONS}
     for c in CONDITIONS:
-        d = paired("invisible_wall", "simple", c, "wall_index")
+        d = list(effect[c].values())
         m, lo, hi, k = interval(d)
         found[c] = (lo > 0) if k > 1 else None
         parts.append(f"{c}: invisible_wall {fmt(vals('invisible_wall', c, 'wall_index'))} vs simple "
                      f"{fmt(vals('simple', c, 'wall_index'))}, paired difference {fmt(d)}")
-    ok_c = None if None in found.values() else (found["real"] and not found["zero"] and not found["shuffled"])
+    for c in ("zero", "shuffled"):
+        dd = [effect["real"][s] - effect[c][s] for s in sorted(set(effect["real"]) & set(effect[c]))]
+        m, lo, hi, k = interval(dd)
+        specific[c] = (lo > 0) if k > 1 else None
+        parts.append(f"real minus {c} effect {fmt(dd)}")
+    flags = [found["real"], specific["zero"], specific["shuffled"]]
+    ok_c = None if None in flags else all(flags)
     out.append(
         f"(c) the invisible wall found with real actions and not with zero or shuffled ones: {_verdict(ok_c)}. "
         f"Wall discontinuity index (latent distance across the wall / same side at equal distance; in simple the "
         f"line x = 100 as a virtual wall; 1 = no wall in z): " + "; ".join(parts) +
-        ". The wall counts as found in a condition when the paired difference's interval is above 0 "
-        f"(found: real {found['real']}, zero {found['zero']}, shuffled {found['shuffled']}).")
+        ". It holds only if invisible_wall's index is above simple's with real actions (interval of the paired "
+        "difference above 0) and that effect is larger than with zero and with shuffled actions (intervals of "
+        f"'real minus ...' above 0). Effect above 0: real {found['real']}, zero {found['zero']}, shuffled "
+        f"{found['shuffled']}; larger with real actions than with zero {specific['zero']}, than with shuffled "
+        f"{specific['shuffled']}.")
     return out
 
 
