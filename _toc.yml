@@ -6,3 +6,5 @@ chapters:
   - file: book/embodiment
   - file: book/rooms
   - file: book/data
+  - file: book/results
+  - file: book/ablations
