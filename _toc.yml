@@ -1,10 +1,11 @@
-# Table of contents (Jupyter Book 1). Chapters in reading order; later chapters ('model',
-# 'results', 'ablations', 'invisible', 'metrics') go after book/data.
+# Table of contents (Jupyter Book 1). Chapters in reading order.
 format: jb-book
 root: book/index
 chapters:
   - file: book/embodiment
   - file: book/rooms
   - file: book/data
+  - file: book/model
   - file: book/results
   - file: book/ablations
+  - file: book/metrics

@@ -253,7 +253,7 @@ def windows_figure(steps: int = 10_000, n: int | None = None):
 # --- later chapters: predictions, learned states, losses ---------------------------------------
 
 def prediction_figure(recent, pred, titles=None, width: float = 6.0):
-    """The paper's Fig. 3 (chapter "Results"): for each of K examples, the last three observations
+    """The paper's Fig. 3 (chapter "The predictive model and training"): for each of K examples, the last three observations
     of a window and the prediction of the last one, as rows o_{n-2}, o_{n-1}, o_n, ô_n.
 
     ``recent``: (K, 3, 3, R), per example (o_13, o_14, o_15) for n = 15; ``pred``: (K, 3, R), the
@@ -280,7 +280,7 @@ def prediction_figure(recent, pred, titles=None, width: float = 6.0):
 
 
 def latent_figure(z, poses, title: str = "", max_points: int = 4000, seed: int = 0, size: float = 3.3):
-    """The paper's Fig. 4 (chapters "Results", "The invisible wall"): the learned states ``z``
+    """The paper's Fig. 4 (chapters "What the agent learned", "Ablations"): the learned states ``z``
     (N, 3) as a 3-D point cloud in three panels, coloured by the agent's true x, y and heading
     theta (cyclic colormap 'twilight') from ``poses`` (N, 3). At most ``max_points`` points,
     drawn at random with ``seed``. Returns a figure with 3 3-D axes and 3 colour bars.
@@ -314,7 +314,7 @@ def latent_figure(z, poses, title: str = "", max_points: int = 4000, seed: int =
 
 
 def loss_figure(history, title: str = ""):
-    """Training curves (chapter "The model and its training"): per-epoch training and
+    """Training curves (chapter "The predictive model and training"): per-epoch training and
     validation MSE against the two reference predictors, on a log scale.
 
     ``history``: ``{"train": [...], "val": [...], "reference": {"mean_image": float,

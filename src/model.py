@@ -5,7 +5,7 @@ Paper, Fig. 2: each image o_t (3 x 256) goes through a Conv1D encoder to a 3-d c
 input pairs, the final hidden state z is decoded by a ConvTranspose1D decoder (a mirror
 of the encoder) into the predicted image, compared with o_n by MSE.
 
-The paper gives no layer sizes; ours are in :class:`ModelConfig` (all small, ~21k weights).
+The paper gives no layer sizes; ours are in :class:`ModelConfig` (all small: 18,302 weights).
 """
 from __future__ import annotations
 
