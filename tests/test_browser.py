@@ -237,3 +237,13 @@ def test_every_chapter_is_in_the_toc():
     notebooks = {str(p.relative_to(ROOT).with_suffix("")) for p in (ROOT / "book").glob("*.ipynb")}
     missing = sorted(notebooks - set(PAGES))
     assert not missing, f"notebooks not in _toc.yml (the book would leave them out): {missing}"
+
+
+def test_download_button_offers_executed_notebooks(built_book):
+    """The committed chapters keep only their checked outputs; the book offers the executed ones."""
+    import json
+
+    nb = json.loads((built_book / "_sources" / "book" / "rooms.ipynb").read_text())
+    kinds = {k for cell in nb["cells"] if cell["cell_type"] == "code" for out in cell.get("outputs", [])
+             for k in out.get("data", {})}
+    assert "image/png" in kinds, "the downloadable notebook should hold its figures"

@@ -14,6 +14,9 @@ plotly:
   wheel) is copied into ``_build/html/_static/``. Never a CDN: the book works offline, and
   the ~5 MB file is not in the repository (the build makes it).
 
+Downloads: the page's download button offers the notebook as executed by this build
+(with every output), not the committed source, which keeps only its checked outputs.
+
 MathJax: Sphinx loads MathJax from a CDN by default, so without the internet the formulas
 stay raw TeX. If the package ``django-static-mathjax`` is installed (MathJax 3 as plain
 files in a top-level ``mathjax`` package; it needs no Django), its single-file SVG build
@@ -75,6 +78,18 @@ def _copy(app, exception):
     mathjax = local_mathjax()
     if mathjax is not None and getattr(app.config, "mathjax_path", "") == MATHJAX:
         _copy_file(mathjax, static / MATHJAX)
+    _offer_executed(Path(app.outdir))
+
+
+def _offer_executed(outdir: Path) -> None:
+    """Make the download button offer the *executed* notebooks: the committed chapters keep
+    only their checked outputs, so each ``_sources/<chapter>.ipynb`` is replaced by the copy
+    that myst-nb executed during this build (``_build/jupyter_execute``)."""
+    executed = outdir.parent / "jupyter_execute"
+    for nb in executed.rglob("*.ipynb"):
+        target = outdir / "_sources" / nb.relative_to(executed)
+        if target.is_file():
+            _copy_file(nb, target)
 
 
 def setup(app):
