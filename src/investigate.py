@@ -18,7 +18,8 @@ what does it take? (book chapter "The invisible wall under the microscope")
    occupancy (:func:`src.probe.match_occupancy`), then measured again.
 5. *Variants* that give the wall more weight without telling the model where it is: a
    policy of forward runs, predicting the change o_n - o_{n-1}, windows of 30, a loss
-   weighted by the model's own surprise; each with ``shuffled`` and ``zero`` controls.
+   weighted by the model's own surprise, distance shading (fog), and fog with forward runs;
+   each with ``shuffled`` and ``zero`` controls.
 
 No variant uses a privileged label (such as "this move was blocked") in training.
 Resumable: each run is a folder with its ``probe.json``; a finished run is skipped.
@@ -42,6 +43,9 @@ from .sweep import fmt, interval, run_name, write_csv
 PROBE_STEPS = 30_000
 PROBE_SEED = 10_000
 EPOCHS = {10_000: 40, 30_000: 14, 100_000: 6}
+FOG = 300.0
+"""Range (px) of the distance shading in the fog variants: every forward move then changes
+the brightness of what is ahead, so a move the invisible wall stops is a clear surprise."""
 COUNT_LENGTHS = (1_000, 3_000, 10_000, 30_000, 100_000)
 
 SCALE = {f"{s // 1000}k-{d}d": dict(steps=s, state_dim=d, epochs=EPOCHS[s])
@@ -52,10 +56,12 @@ VARIANTS = {
     "delta-target": dict(target="delta"),
     "long-window": dict(n=30),
     "surprise-loss": dict(weighting="surprise"),
+    "fog": dict(fog=FOG),
+    "fog-runs": dict(fog=FOG, policy="runs"),
 }
 """Variants (section 5), each at the paper's 10k steps and 3-d state."""
 PRIORITY = ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
-            "100k-16d", "30k-16d", "long-window")
+            "100k-16d", "30k-16d", "long-window", "fog", "fog-runs")
 """The order in which settings are run."""
 DESCRIBE = {
     "10k-3d": "the paper's setting: 10,000 steps, 3-d state",
@@ -63,6 +69,8 @@ DESCRIBE = {
     "delta-target": "predict the change o_n - o_{n-1} instead of o_n",
     "long-window": "windows of n = 30 instead of 15",
     "surprise-loss": "each window's loss weighted by the model's own error on it",
+    "fog": f"distance shading (fog, range {FOG:.0f} px): every move changes the image's brightness",
+    "fog-runs": "distance shading and the policy of forward runs together",
 }
 
 
@@ -104,10 +112,11 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
 
 
 @functools.lru_cache(maxsize=4)
-def probe_trajectory(seed: int, steps: int = PROBE_STEPS):
+def probe_trajectory(seed: int, steps: int = PROBE_STEPS, fog: float | None = None):
+    """The held-out probe walk (random policy), rendered with the camera the model was trained on."""
     from .world import collect
 
-    return collect("invisible_wall", steps, PROBE_SEED + seed)
+    return collect("invisible_wall", steps, PROBE_SEED + seed, fog=fog)
 
 
 def _config(a: InvestigateArgs, label, overrides, room, actions, seed):
@@ -154,8 +163,8 @@ def run_task(args) -> dict:
                best_val=run.history["best_val"], copy_last=run.history["reference"]["copy_last"],
                seconds=run.history["seconds"], source=str(run.out))
     row.update(all_metrics(lat["z"], lat["poses"], room, seed=seed))
-    bt = behavioural_test(run.model, probe_trajectory(seed, a.probe_steps), "invisible_wall",
-                          actions=actions, seed=seed, n=config.n)
+    bt = behavioural_test(run.model, probe_trajectory(seed, a.probe_steps, config.fog), "invisible_wall",
+                          actions=actions, seed=seed, n=config.n, fog=config.fog)
     for g in GROUPS:
         for k, v in bt[g].items():
             row[f"{k}_{g}"] = v

@@ -140,10 +140,11 @@ def motion_fraction(pred, last, full, min_motion: float = MIN_MOTION) -> dict:
 
 
 def behavioural_test(model, traj: Trajectory, room=None, actions: str = "real", seed: int = 0, n: int = 15,
-                     starts=None) -> dict:
+                     starts=None, fog: float | None = None) -> dict:
     """The behavioural test of one model on the windows of ``traj``: for each group, the
     number of windows, the model's prediction MSE, the MSE of repeating o_{n-1}, and the
-    motion fraction. ``actions`` is the condition the model was trained under."""
+    motion fraction. ``actions`` is the condition the model was trained under; ``fog`` the
+    camera's shading, which must be the one ``traj`` was rendered with."""
     from .train import predict
 
     room = as_room(room if room is not None else traj.meta.get("room", "simple"))
@@ -156,7 +157,7 @@ def behavioural_test(model, traj: Trajectory, room=None, actions: str = "real", 
         pred = predict(model, traj, s, actions=actions, seed=seed, n=n)
         target = traj.observations[s + n - 1]
         last = traj.observations[s + n - 2]
-        full = render(room, commanded_poses(traj, s + n - 2, room))
+        full = render(room, commanded_poses(traj, s + n - 2, room), fog=fog)
         mf = motion_fraction(pred, last, full)
         out[name] = dict(windows=int(len(s)), pred_mse=float(((pred - target) ** 2).mean()),
                          copy_mse=float(((last - target) ** 2).mean()), motion=mf["fraction"],
