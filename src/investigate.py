@@ -174,6 +174,20 @@ def run_task(args) -> dict:
     return row
 
 
+def finished_rows(a: InvestigateArgs) -> list[dict]:
+    """The probe rows of every finished run of the full plan (all settings), in plan order."""
+    from dataclasses import replace
+
+    rows = []
+    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants"])):
+        path = Path(_config(a, label, overrides, room, actions, seed).out) / "probe.json"
+        if path.is_file():
+            row = json.loads(path.read_text())
+            row.pop("identity", None)
+            rows.append(row)
+    return rows
+
+
 def run_all(a: InvestigateArgs) -> list[dict]:
     todo = tasks(a)
     rows = []
@@ -427,9 +441,8 @@ def cli_investigate(a: InvestigateArgs) -> None:
     count_rows = counts(a) if "counts" in a.parts else []
     if count_rows:
         write_csv(out / "counts.csv", count_rows)
-    rows = run_all(a)
-    for r in rows:
-        r.pop("identity", None)
+    run_all(a)
+    rows = finished_rows(a)  # every finished run, also those of settings not run this time
     if rows:
         write_csv(out / "probe.csv", rows)
     cov_rows = coverage(a, rows) if "coverage" in a.parts else []
