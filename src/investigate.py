@@ -19,7 +19,7 @@ what does it take? (book chapter "The invisible wall under the microscope")
 5. *Variants* that give the wall more weight without telling the model where it is: a
    policy of forward runs, predicting the change o_n - o_{n-1}, windows of 30, a loss
    weighted by the model's own surprise, distance shading (fog), and fog with forward runs;
-   each with ``shuffled`` and ``zero`` controls.
+   each with ``shuffled`` and ``zero`` controls, in both rooms.
 
 No variant uses a privileged label (such as "this move was blocked") in training.
 Resumable: each run is a folder with its ``probe.json``; a finished run is skipped.
@@ -100,9 +100,9 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
                         out.append((label, o, room, c, s))
         if "variants" in a.parts:
             for label, o in VARIANTS.items():
-                for room, c in (("invisible_wall", "real"), ("invisible_wall", "shuffled"),
-                                ("invisible_wall", "zero"), ("simple", "real")):
-                    out.append((label, dict(o), room, c, s))
+                for room in ("invisible_wall", "simple"):
+                    for c in ("real", "shuffled", "zero"):
+                        out.append((label, dict(o), room, c, s))
     if a.settings:
         unknown = set(a.settings) - set(SCALE) - set(VARIANTS)
         if unknown:
@@ -266,12 +266,10 @@ def _paired(rows, key, a: dict, b: dict):
 
 def knows_wall(rows, setting: str, actions: str = "real") -> tuple[bool | None, list[float]]:
     """The invisible_wall model knows the wall if, on the windows stopped by it, its motion
-    fraction is below the simple model's (paired by seed; 95 % interval of the difference < 0).
-    The simple reference is trained with real actions in the variants and with the same
-    condition in the scale settings."""
-    ref = actions if _sel(rows, setting=setting, room="simple", actions=actions) else "real"
+    fraction is below that of the simple model trained under the same setting and action
+    condition (paired by seed; 95 % interval of the difference < 0)."""
     d = _paired(rows, "motion_middle", dict(setting=setting, room="invisible_wall", actions=actions),
-                dict(setting=setting, room="simple", actions=ref))
+                dict(setting=setting, room="simple", actions=actions))
     m, lo, hi, k = interval(d)
     return ((hi < 0) if k > 1 else None), d
 
@@ -299,7 +297,7 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
                 f"Control, moves stopped by a visible wall: {fmt([r['motion_outer'] for r in iw], 2)}; free moves "
                 f"{fmt([r['motion_free'] for r in iw], 2)}.")
         for c in ("shuffled", "zero"):
-            if _sel(rows, setting=setting, room="invisible_wall", actions=c):
+            if _sel(rows, setting=setting, room="invisible_wall", actions=c) and _sel(rows, setting=setting, room="simple", actions=c):
                 okc, dc = knows_wall(rows, setting, c)
                 line += f" With {c} actions: difference {fmt(dc, 2)} ({'knows' if okc else 'does not know'})."
         wi = _paired(rows, "wall_index", dict(setting=setting, room="invisible_wall", actions="real"),
