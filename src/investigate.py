@@ -229,7 +229,8 @@ def counts(a: InvestigateArgs) -> list[dict]:
 
 
 def coverage(a: InvestigateArgs, rows: list[dict]) -> list[dict]:
-    """Section 4: simple's validation latents resampled to invisible_wall's occupancy."""
+    """Section 4: simple's validation latents resampled to invisible_wall's occupancy, then
+    measured in invisible_wall's geometry (its wall line and geodesic distances)."""
     from .metrics import all_metrics
 
     out = []
@@ -243,7 +244,9 @@ def coverage(a: InvestigateArgs, rows: list[dict]) -> list[dict]:
         with np.load(Path(tgt[0]["source"]) / "latents.npz") as f:
             tpose = f["poses"]
         idx, missing = match_occupancy(poses, tpose, bins=10, seed=s)
-        m = all_metrics(z[idx], poses[idx], "simple", seed=s)
+        # measured in invisible_wall's geometry (geodesic around its wall): the null of a z
+        # that cannot know the wall, with invisible_wall's coverage
+        m = all_metrics(z[idx], poses[idx], "invisible_wall", seed=s)
         tv = float(np.abs(occupancy(poses) - occupancy(tpose)).sum() / 2)
         out.append(dict(seed=s, tv_before=tv, tv_after=float(np.abs(occupancy(poses[idx]) - occupancy(tpose)).sum() / 2),
                         unmatched_mass=missing, wall_index_resampled=m["wall_index"],
@@ -279,7 +282,8 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
     c10 = _sel(count_rows, policy="random", steps=10_000)
     if c10:
         out.append(
-            "**Signal.** In 10,000 random steps (the paper's data) the agent crosses the passage "
+            "**Signal.** In the first 10,000 steps of a random walk (the paper's data length; prefixes of one "
+            "100,000-step walk per seed) the agent crosses the passage "
             f"{fmt([r['crossings'] for r in c10], 1)} times and {fmt([r['blocked_middle'] for r in c10], 0)} of its moves are "
             f"stopped by the invisible wall (of {fmt([r['moves'] for r in c10], 0)} moves); "
             f"{fmt([100 * r['windows_with_middle_bump'] / r['windows'] for r in c10], 1)} % of all windows hold such a bump; "
