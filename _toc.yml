@@ -8,4 +8,5 @@ chapters:
   - file: book/model
   - file: book/results
   - file: book/ablations
+  - file: book/invisible
   - file: book/metrics
