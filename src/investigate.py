@@ -267,6 +267,17 @@ def _paired(rows, key, a: dict, b: dict):
     return [A[s] - B[s] for s in sorted(set(A) & set(B)) if np.isfinite(A[s]) and np.isfinite(B[s])]
 
 
+def wall_specific(rows, setting: str, actions: str = "real") -> list[float]:
+    """Paired by seed: (motion at the invisible wall - motion on free moves) of the
+    invisible_wall model minus the same for the simple model. It removes a model's general
+    level of predicted motion, which the plain difference of :func:`knows_wall` includes."""
+    def rel(room):
+        return {r["seed"]: r["motion_middle"] - r["motion_free"]
+                for r in _sel(rows, setting=setting, room=room, actions=actions)}
+    a, b = rel("invisible_wall"), rel("simple")
+    return [a[s] - b[s] for s in sorted(set(a) & set(b)) if np.isfinite(a[s]) and np.isfinite(b[s])]
+
+
 def knows_wall(rows, setting: str, actions: str = "real") -> tuple[bool | None, list[float]]:
     """The invisible_wall model knows the wall if, on the windows stopped by it, its motion
     fraction is below that of the simple model trained under the same setting and action
@@ -300,6 +311,13 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
                 f"{'KNOWS THE WALL' if ok else ('does not know the wall' if ok is False else 'unclear (too few seeds)')}. "
                 f"Control, moves stopped by a visible wall: {fmt([r['motion_outer'] for r in iw], 2)}; free moves "
                 f"{fmt([r['motion_free'] for r in iw], 2)}.")
+        rel = wall_specific(rows, setting)
+        line += (f" Relative to each model's free moves (wall minus free, invisible_wall - simple): {fmt(rel, 2)}"
+                 f"{' (below 0)' if interval(rel)[3] > 1 and interval(rel)[2] < 0 else ''}.")
+        broken = [r for r in iw + sm if r["best_val"] > 1.5 * r["copy_last"]]
+        if broken:
+            line += (f" {len(broken)} of these runs collapsed (validation MSE above 1.5 times that of copying o_14): "
+                     + ", ".join(f"{r['room']} seed {r['seed']}" for r in broken) + ".")
         for c in ("shuffled", "zero"):
             if _sel(rows, setting=setting, room="invisible_wall", actions=c) and _sel(rows, setting=setting, room="simple", actions=c):
                 okc, dc = knows_wall(rows, setting, c)
