@@ -41,16 +41,22 @@ def atomic_path(path: str | os.PathLike, suffix: str = ""):
         raise
 
 
-def check_writable(path: str | os.PathLike) -> Path:
-    """Fail early, before any long work, when ``path``'s folder cannot be created or written."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
+def check_folder_writable(folder: str | os.PathLike) -> Path:
+    """Create ``folder`` if needed; fail with one line when it cannot be created or written."""
+    folder = Path(folder) if str(folder) else Path(".")
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise InputError(f"cannot write to {folder}: {err.strerror or err}") from None
     if not os.access(folder, os.W_OK):
         raise InputError(f"cannot write to {folder}: permission denied")
+    return folder
+
+
+def check_writable(path: str | os.PathLike) -> Path:
+    """Fail early, before any long work, when ``path``'s folder cannot be created or written."""
+    path = Path(path)
+    check_folder_writable(path.parent)
     if path.is_dir():
         raise InputError(f"{path} is a folder, expected a file name")
     return path

@@ -132,6 +132,19 @@ def _subsample(n: int, max_points: int | None, seed: int) -> np.ndarray:
     return np.sort(np.random.default_rng(seed).choice(n, size=max_points, replace=False))
 
 
+def _check_folds(z, poses, folds, k, max_points, seed):
+    """Check and subsample for a k-fold, kNN-based measure; return ``z, poses, folds, k``."""
+    z, poses = _check(z, poses, size=None)
+    folds = _check_positive(folds, "folds", integer=True)
+    k = _check_positive(k, "k", integer=True)
+    idx = _subsample(len(z), max_points, seed)
+    z, poses = z[idx], poses[idx]
+    if folds < 2 or len(z) * (folds - 1) // folds < k:
+        raise InputError(f"folds={folds} and k={k} need at least 2 folds and {k} training points per fold "
+                         f"(got {len(z)} points)")
+    return z, poses, folds, k
+
+
 def _spearman(a, b) -> float:
     if len(a) < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
         return math.nan
@@ -245,14 +258,7 @@ def decoding_r2(z, poses, seed: int = 0, folds: int = 5, k: int = 10, max_points
 
     Explained in the book chapter "Measuring topology and going further".
     """
-    z, poses = _check(z, poses, size=None)
-    folds = _check_positive(folds, "folds", integer=True)
-    k = _check_positive(k, "k", integer=True)
-    idx = _subsample(len(z), max_points, seed)
-    z, poses = z[idx], poses[idx]
-    if folds < 2 or len(z) * (folds - 1) // folds < k:
-        raise InputError(f"folds={folds} and k={k} need at least 2 folds and {k} training points per fold "
-                         f"(got {len(z)} points)")
+    z, poses, folds, k = _check_folds(z, poses, folds, k, max_points, seed)
     return _decoding(z, poses, seed, folds, k)
 
 
@@ -528,14 +534,7 @@ def flatness(z, poses, seed: int = 0, folds: int = 5, k: int = 10, max_points: i
 
     Explained in the book chapter "Measuring topology and going further".
     """
-    z, poses = _check(z, poses, size=None)
-    folds = _check_positive(folds, "folds", integer=True)
-    k = _check_positive(k, "k", integer=True)
-    idx = _subsample(len(z), max_points, seed)
-    z, poses = z[idx], poses[idx]
-    if folds < 2 or len(z) * (folds - 1) // folds < k:
-        raise InputError(f"folds={folds} and k={k} need at least 2 folds and {k} training points per fold "
-                         f"(got {len(z)} points)")
+    z, poses, folds, k = _check_folds(z, poses, folds, k, max_points, seed)
     return _flatness(z, poses, seed, folds, k)
 
 

@@ -35,7 +35,7 @@ import torch
 
 from .cli import arg
 from .data import CONDITIONS, Trajectory, condition_actions, scale_actions, window_starts
-from .errors import InputError, write_json
+from .errors import InputError, check_folder_writable, write_json
 from .model import ModelConfig, PredictiveModel
 from .rooms import ROOM_NAMES
 
@@ -312,13 +312,7 @@ def _check_out(out: Path, config: TrainConfig) -> None:
             held = None
         what = "the same run" if held == config.identity() else "another run"
         raise InputError(f"{out} already holds {what}; choose another --out or pass --overwrite")
-    parent = out.parent if str(out.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise InputError(f"cannot write to {parent}: {err.strerror or err}") from None
-    if not os.access(parent, os.W_OK):
-        raise InputError(f"cannot write to {parent}: permission denied")
+    check_folder_writable(out.parent)
 
 
 def save_run(run: Run, out, overwrite: bool = False) -> Path:
