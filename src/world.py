@@ -283,4 +283,19 @@ class FlatlandEnv(gym.Env):
         return top_down_array(self.room, pose=self.world.pose, trajectory=np.array(self._trail))
 
 
-__all__ = ["World", "FlatlandEnv", "collect", "walk", "random_actions", "RADIUS", "FOV", "P_MOVE"]
+def register_envs() -> list[str]:
+    """Register ``Flatland-<room>-v0`` for each room with Gymnasium, so that
+    ``gymnasium.make("Flatland-wall-v0", render_mode="rgb_array")`` works. Called on
+    ``import src``; registering again does nothing. Returns the ids."""
+    from .rooms import ROOM_NAMES
+    ids = []
+    for name in ROOM_NAMES:
+        env_id = f"Flatland-{name}-v0"
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point="src.world:FlatlandEnv", kwargs={"room": name})
+        ids.append(env_id)
+    return ids
+
+
+__all__ = ["World", "FlatlandEnv", "collect", "walk", "random_actions", "register_envs", "RADIUS", "FOV",
+           "P_MOVE"]

@@ -3,6 +3,7 @@ import pickle
 import subprocess
 import sys
 
+import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -157,9 +158,14 @@ def test_blocked_moves_are_labelled_with_their_wall():
 
 
 @pytest.mark.parametrize("name", ROOMS)
+# The action space is in the paper's units (v in px, w in rad), not [-1, 1]; gymnasium advises against that.
+@pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")
 def test_gymnasium_env(name):
+    made = gymnasium.make(f"Flatland-{name}-v0", render_mode="rgb_array")
+    check_env(made.unwrapped, skip_render_check=False)     # made through the registry: render modes are checked too
+    assert made.unwrapped.room.name == name
     env = src.FlatlandEnv(room=name, render_mode="rgb_array")
-    check_env(env, skip_render_check=False)
+    check_env(env, skip_render_check=True)                 # the same class, built directly (no spec)
     obs, info = env.reset(seed=3)
     assert obs.shape == (3, 256) and env.observation_space.contains(obs)
     obs2, reward, term, trunc, info = env.step(np.array([10.0, 0.0], np.float32))
