@@ -79,7 +79,8 @@ class InvestigateArgs:
     """Probe the invisible wall: counts, behavioural test, experience, capacity, coverage, variants."""
 
     out: str = arg("results/invisible", "output folder")
-    seeds: int = arg(3, "seeds 0 .. seeds-1")
+    seeds: int = arg(3, "how many seeds: first_seed .. first_seed + seeds - 1")
+    first_seed: int = arg(0, "the first seed (to add seeds to a finished investigation)")
     jobs: int = arg(2, "parallel training processes (one torch thread each)")
     parts: list[str] = arg(["counts", "scale", "variants", "coverage"], "which parts to run")
     reuse: str = arg("results", "a sweep's results folder whose identical runs are reused (empty: none)")
@@ -89,10 +90,14 @@ class InvestigateArgs:
     progress: bool = arg(True, "show a progress bar")
 
 
+def seed_range(a: InvestigateArgs) -> range:
+    return range(a.first_seed, a.first_seed + a.seeds)
+
+
 def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
     """(setting, overrides, room, actions, seed) of every training run."""
     out = []
-    for s in range(a.seeds):
+    for s in seed_range(a):
         if "scale" in a.parts:
             for label, o in SCALE.items():
                 for room in ("invisible_wall", "simple"):
@@ -174,6 +179,43 @@ def run_task(args) -> dict:
     return row
 
 
+PROBE_KEY = ("setting", "room", "actions", "seed")
+COUNT_KEY = ("policy", "seed", "steps")
+
+
+def _value(text: str):
+    """A CSV cell back to int, float or str (``write_csv`` writes numbers with 6 digits)."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def read_csv(path) -> list[dict]:
+    """The rows of a table written by ``write_csv``; [] when there is none."""
+    import csv
+
+    path = Path(path)
+    if not path.is_file():
+        return []
+    try:
+        with path.open(newline="") as f:
+            return [{k: _value(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    except (OSError, csv.Error, UnicodeDecodeError) as err:
+        raise InputError(f"cannot read {path}: {err}") from None
+
+
+def merge_rows(old: list[dict], new: list[dict], key: tuple[str, ...]) -> list[dict]:
+    """``old`` with every row that shares its ``key`` fields with a row of ``new`` replaced;
+    new keys are appended. Rows keep the column order of ``new`` where it has rows."""
+    fresh = {tuple(r[k] for k in key): r for r in new}
+    kept = [r for r in old if tuple(r.get(k) for k in key) not in fresh]
+    columns = list(new[0]) if new else (list(old[0]) if old else [])
+    return [{c: r.get(c, math.nan) for c in columns} for r in kept] + list(fresh.values())
+
+
 def finished_rows(a: InvestigateArgs) -> list[dict]:
     """The probe rows of every finished run of the full plan (all settings), in plan order."""
     from dataclasses import replace
@@ -221,7 +263,7 @@ def counts(a: InvestigateArgs) -> list[dict]:
     rows = []
     lengths = COUNT_LENGTHS[:2] if a.smoke else COUNT_LENGTHS
     for policy in ("random", "runs"):
-        for s in range(a.seeds):
+        for s in seed_range(a):
             traj = collect("invisible_wall", max(lengths), s, policy)
             for r in signal_counts(traj, "invisible_wall", lengths=lengths):
                 rows.append(dict(policy=policy, seed=s, **r))
@@ -234,11 +276,11 @@ def coverage(a: InvestigateArgs, rows: list[dict]) -> list[dict]:
     from .metrics import all_metrics
 
     out = []
-    for s in range(a.seeds):
+    for s in seed_range(a):
         src = [r for r in rows if r["setting"] == "10k-3d" and r["room"] == "simple" and r["actions"] == "real" and r["seed"] == s]
         tgt = [r for r in rows if r["setting"] == "10k-3d" and r["room"] == "invisible_wall" and r["actions"] == "real" and r["seed"] == s]
-        if not src or not tgt:
-            continue
+        if not src or not tgt or not all((Path(r[0]["source"]) / "latents.npz").is_file() for r in (src, tgt)):
+            continue   # a run known only from the shipped probe.csv: its coverage row is kept as it was
         with np.load(Path(src[0]["source"]) / "latents.npz") as f:
             z, poses = f["z"], f["poses"]
         with np.load(Path(tgt[0]["source"]) / "latents.npz") as f:
@@ -453,19 +495,23 @@ def cli_investigate(a: InvestigateArgs) -> None:
     bad = set(a.parts) - {"counts", "scale", "variants", "coverage"}
     if bad:
         raise InputError(f"unknown part(s) {', '.join(sorted(bad))}; choose from counts, scale, variants, coverage")
-    if a.seeds < 1 or a.jobs < 1:
-        raise InputError("--seeds and --jobs must be >= 1")
+    if a.seeds < 1 or a.jobs < 1 or a.first_seed < 0:
+        raise InputError("--seeds and --jobs must be >= 1 and --first-seed >= 0")
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    count_rows = counts(a) if "counts" in a.parts else []
+    # Each table is merged with the one already in --out: a new row replaces the old row with
+    # the same key, and rows this call did not make (other seeds, other settings, runs whose
+    # folders are not shipped) are kept. So adding seeds or settings loses nothing.
+    count_rows = merge_rows(read_csv(out / "counts.csv"), counts(a) if "counts" in a.parts else [], COUNT_KEY)
     if count_rows:
         write_csv(out / "counts.csv", count_rows)
     run_all(a)
-    rows = finished_rows(a)  # every finished run, also those of settings not run this time
+    rows = merge_rows(read_csv(out / "probe.csv"), finished_rows(a), PROBE_KEY)
     if rows:
         write_csv(out / "probe.csv", rows)
-    cov_rows = coverage(a, rows) if "coverage" in a.parts else []
+    cov_rows = merge_rows(read_csv(out / "coverage.csv"), coverage(a, rows) if "coverage" in a.parts else [],
+                          ("seed",))
     if cov_rows:
         write_csv(out / "coverage.csv", cov_rows)
     seconds = time.perf_counter() - t0

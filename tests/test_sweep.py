@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from src.sweep import SweepArgs, cli_reproduce, interval, load_rows, sweep
+from src.investigate import merge_rows, read_csv
+from src.sweep import SweepArgs, cli_reproduce, interval, load_rows, sweep, write_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "results"
@@ -69,6 +70,30 @@ def test_investigate_smoke(tmp_path):
     assert "10k-3d" in text and "delta-target" in text
     for name in ("probe.csv", "counts.csv", "figures/motion.png", "figures/counts.png"):
         assert (tmp_path / "inv" / name).is_file(), name
+    # adding a seed to one setting keeps every row already there (also those of other settings)
+    r = subprocess.run([sys.executable, "-m", "src", "investigate", "--out", str(tmp_path / "inv"), "--seeds", "1",
+                        "--first-seed", "1", "--jobs", "1", "--settings", "10k-3d", "--parts", "counts", "scale",
+                        "--probe-steps", "1500", "--smoke", "--reuse", "", "--no-progress"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    rows = read_csv(tmp_path / "inv" / "probe.csv")
+    assert {(r["setting"], r["seed"]) for r in rows} == {("10k-3d", 0), ("10k-3d", 1), ("delta-target", 0)}
+    assert len(rows) == 4 + 4 + 6
+    assert {r["seed"] for r in read_csv(tmp_path / "inv" / "counts.csv")} == {0, 1}
+
+
+def test_merge_rows_replaces_by_key_and_keeps_the_rest(tmp_path):
+    old = [dict(setting="a", seed=0, x=1.0), dict(setting="a", seed=1, x=2.0), dict(setting="b", seed=0, x=3.0)]
+    new = [dict(setting="a", seed=1, x=9.0, y=1.0), dict(setting="a", seed=2, x=5.0, y=2.0)]
+    merged = merge_rows(old, new, ("setting", "seed"))
+    assert [(r["setting"], r["seed"], r["x"]) for r in merged] == [("a", 0, 1.0), ("b", 0, 3.0), ("a", 1, 9.0),
+                                                                   ("a", 2, 5.0)]
+    assert math.isnan(merged[0]["y"])                 # a column the old rows lack
+    write_csv(tmp_path / "t.csv", merged)
+    back = read_csv(tmp_path / "t.csv")
+    assert sorted((r["setting"], r["seed"], r["x"]) for r in back) == sorted((r["setting"], r["seed"], r["x"]) for r in merged)
+    assert isinstance(back[0]["seed"], int) and isinstance(back[0]["setting"], str)
+    assert read_csv(tmp_path / "none.csv") == []
 
 
 @pytest.mark.skipif(not (SHIPPED / "runs" / "invisible_wall-real-0" / "metrics.json").is_file(),
@@ -92,3 +117,15 @@ def test_shipped_results_match_the_code(tmp_path):
         if key in ("seconds", "room", "actions", "seed") or not isinstance(value, float) or math.isnan(value):
             continue
         assert row[key] == pytest.approx(value, abs=0.02), key
+
+
+@pytest.mark.skipif(not (SHIPPED / "invisible" / "probe.csv").is_file(), reason="no shipped investigation")
+def test_shipped_investigation_summary_matches_its_tables():
+    """The shipped summary's findings and tables are what the code makes of the shipped CSVs,
+    so a change to how findings are decided fails until results/invisible is regenerated."""
+    from src.investigate import summary_markdown
+
+    inv = SHIPPED / "invisible"
+    made = summary_markdown(read_csv(inv / "probe.csv"), read_csv(inv / "counts.csv"), read_csv(inv / "coverage.csv"), 0)
+    shipped = (inv / "summary.md").read_text()
+    assert made.split("## Findings")[1] == shipped.split("## Findings")[1]
