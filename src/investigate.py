@@ -330,6 +330,19 @@ def knows_wall(rows, setting: str, actions: str = "real") -> tuple[bool | None, 
     return ((hi < 0) if k > 1 else None), d
 
 
+def action_specific(rows, setting: str, control: str) -> list[float]:
+    """Paired by seed: the difference of :func:`knows_wall` with real actions minus the same
+    difference with ``control`` actions (shuffled or zero). Knowing the wall *through
+    sensory-motor prediction* needs this below 0, not only the real-action difference."""
+    _, real = knows_wall(rows, setting, "real")
+    _, ctrl = knows_wall(rows, setting, control)
+    seeds = lambda c: sorted({r["seed"] for r in _sel(rows, setting=setting, room="invisible_wall", actions=c)}
+                             & {r["seed"] for r in _sel(rows, setting=setting, room="simple", actions=c)})
+    if seeds("real") != seeds(control):
+        return []
+    return [a - b for a, b in zip(real, ctrl)]
+
+
 def findings(rows, count_rows, cov_rows) -> list[str]:
     out = []
     c10 = _sel(count_rows, policy="random", steps=10_000)
@@ -364,6 +377,16 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
             if _sel(rows, setting=setting, room="invisible_wall", actions=c) and _sel(rows, setting=setting, room="simple", actions=c):
                 okc, dc = knows_wall(rows, setting, c)
                 line += f" With {c} actions: difference {fmt(dc, 2)} ({'knows' if okc else 'does not know'})."
+        specific = []
+        for c in ("shuffled", "zero"):
+            de = action_specific(rows, setting, c)
+            if len(de) > 1:
+                specific.append(interval(de)[2] < 0)
+                line += (f" Real minus {c} (the part of the difference that needs the actions): {fmt(de, 2)}"
+                         f"{' (below 0)' if specific[-1] else ' (not below 0)'}.")
+        if ok and specific and not all(specific):
+            line += (" So the lower motion with real actions is not lower than with the controls' actions: "
+                     "it is not knowledge gained through the actions.")
         wi = _paired(rows, "wall_index", dict(setting=setting, room="invisible_wall", actions="real"),
                      dict(setting=setting, room="simple", actions="real"))
         line += f" Latent wall index, invisible_wall - simple: {fmt(wi, 2)}."
@@ -387,8 +410,8 @@ def summary_markdown(rows, count_rows, cov_rows, seconds, probe_steps: int = PRO
              f"`invisible_wall` probe trajectory ({probe_steps:,} steps, seed {PROBE_SEED} + seed). Cells: mean "
              "[95 % t-interval] over seeds.", ""]
     if seconds:
-        lines += [f"This call took {seconds / 60:.1f} min of wall time; training took "
-                  f"{sum(r['seconds'] for r in rows) / 60:.1f} min of run time in all "
+        lines += [f"The last call that wrote these tables took {seconds / 60:.1f} min of wall time; the runs in them "
+                  f"took {sum(r['seconds'] for r in rows) / 60:.1f} min of training in all "
                   f"(the longest run {max(r['seconds'] for r in rows) / 60:.1f} min).", ""]
     lines += ["## Findings", ""] + [f"- {f}" for f in findings(rows, count_rows, cov_rows)] + [""]
     lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",

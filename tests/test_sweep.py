@@ -129,3 +129,23 @@ def test_shipped_investigation_summary_matches_its_tables():
     made = summary_markdown(read_csv(inv / "probe.csv"), read_csv(inv / "counts.csv"), read_csv(inv / "coverage.csv"), 0)
     shipped = (inv / "summary.md").read_text()
     assert made.split("## Findings")[1] == shipped.split("## Findings")[1]
+
+
+def test_action_specific_is_the_real_difference_minus_the_controls():
+    from src.investigate import action_specific, knows_wall
+
+    def rows(shuffled_gap):
+        out = []
+        for seed in range(4):
+            noise = 0.01 * seed
+            for actions, gap in (("real", -0.2), ("shuffled", shuffled_gap)):
+                out.append(dict(setting="s", room="simple", actions=actions, seed=seed, motion_middle=0.6 + noise))
+                out.append(dict(setting="s", room="invisible_wall", actions=actions, seed=seed,
+                                motion_middle=0.6 + noise + gap + 0.003 * seed))
+        return out
+
+    ok, d = knows_wall(rows(0.0), "s")
+    assert ok and np.allclose(d, [-0.2 + 0.003 * s for s in range(4)])
+    assert np.allclose(action_specific(rows(0.0), "s", "shuffled"), -0.2)   # only real actions lower it
+    assert np.allclose(action_specific(rows(-0.2), "s", "shuffled"), 0.0)   # the controls lower it as much
+    assert action_specific(rows(0.0), "s", "zero") == []                     # no zero-action runs
