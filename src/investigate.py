@@ -63,6 +63,10 @@ VARIANTS = {
 PRIORITY = ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
             "100k-16d", "30k-16d", "long-window", "fog", "fog-runs")
 """The order in which settings are run."""
+REPLICATIONS = {"fog-runs": (6, 11)}
+"""Seeds trained as a pre-registered replication (rule fixed in commit fce555b before they
+were trained: the real-action paired difference of :func:`knows_wall` over these seeds alone
+has a 95 % interval below 0). The summary reports them on their own as well."""
 DESCRIBE = {
     "10k-3d": "the paper's setting: 10,000 steps, 3-d state",
     "runs-policy": "exploration by runs of 3-8 forward moves at v ~ U(5, 10)",
@@ -360,33 +364,46 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
         ok, d = knows_wall(rows, setting)
         iw = _sel(rows, setting=setting, room="invisible_wall", actions="real")
         sm = _sel(rows, setting=setting, room="simple", actions="real")
-        line = (f"**{setting}** ({DESCRIBE.get(setting, setting.replace('-', ' '))}): motion fraction on moves stopped by "
+        specific = [interval(de)[2] < 0 for de in (action_specific(rows, setting, c) for c in ("shuffled", "zero"))
+                    if len(de) > 1]
+        if ok is None:
+            verdict = "unclear (too few seeds)"
+        elif not ok:
+            verdict = "does not know the wall"
+        elif specific and not all(specific):
+            verdict = "lower than the simple model's, but not through the actions (see the controls)"
+        else:
+            verdict = "KNOWS THE WALL"
+        seeds = sorted({r["seed"] for r in iw})
+        line = (f"**{setting}** ({DESCRIBE.get(setting, setting.replace('-', ' '))}; seeds {seeds[0]}-{seeds[-1]}): "
+                f"motion fraction on moves stopped by "
                 f"the invisible wall: invisible_wall model {fmt([r['motion_middle'] for r in iw], 2)}, simple model "
-                f"{fmt([r['motion_middle'] for r in sm], 2)}; paired difference {fmt(d, 2)} -> "
-                f"{'KNOWS THE WALL' if ok else ('does not know the wall' if ok is False else 'unclear (too few seeds)')}. "
+                f"{fmt([r['motion_middle'] for r in sm], 2)}; paired difference {fmt(d, 2)} -> {verdict}. "
                 f"Control, moves stopped by a visible wall: {fmt([r['motion_outer'] for r in iw], 2)}; free moves "
                 f"{fmt([r['motion_free'] for r in iw], 2)}.")
         rel = wall_specific(rows, setting)
         line += (f" Relative to each model's free moves (wall minus free, invisible_wall - simple): {fmt(rel, 2)}"
                  f"{' (below 0)' if interval(rel)[3] > 1 and interval(rel)[2] < 0 else ''}.")
-        broken = [r for r in iw + sm if r["best_val"] > 1.5 * r["copy_last"]]
+        broken = [r for r in _sel(rows, setting=setting) if r["best_val"] > 1.5 * r["copy_last"]]
         if broken:
-            line += (f" {len(broken)} of these runs collapsed (validation MSE above 1.5 times that of copying o_14): "
-                     + ", ".join(f"{r['room']} seed {r['seed']}" for r in broken) + ".")
+            line += (f" {len(broken)} run{'s' if len(broken) > 1 else ''} of this setting collapsed (validation MSE above 1.5 times that of "
+                     "copying o_14): " + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}" for r in broken) + ".")
         for c in ("shuffled", "zero"):
             if _sel(rows, setting=setting, room="invisible_wall", actions=c) and _sel(rows, setting=setting, room="simple", actions=c):
                 okc, dc = knows_wall(rows, setting, c)
                 line += f" With {c} actions: difference {fmt(dc, 2)} ({'knows' if okc else 'does not know'})."
-        specific = []
         for c in ("shuffled", "zero"):
             de = action_specific(rows, setting, c)
             if len(de) > 1:
-                specific.append(interval(de)[2] < 0)
                 line += (f" Real minus {c} (the part of the difference that needs the actions): {fmt(de, 2)}"
-                         f"{' (below 0)' if specific[-1] else ' (not below 0)'}.")
-        if ok and specific and not all(specific):
-            line += (" So the lower motion with real actions is not lower than with the controls' actions: "
-                     "it is not knowledge gained through the actions.")
+                         f"{' (below 0)' if interval(de)[2] < 0 else ' (not below 0)'}.")
+        if setting in REPLICATIONS:
+            lo, hi = REPLICATIONS[setting]
+            part = [r for r in rows if r.get("setting") != setting or lo <= r["seed"] <= hi]
+            okr, dr = knows_wall(part, setting)
+            if len(dr) > 1:
+                line += (f" Pre-registered replication, seeds {lo}-{hi} alone: difference {fmt(dr, 2)} -> "
+                         f"{'replicated' if okr else 'NOT replicated'}.")
         wi = _paired(rows, "wall_index", dict(setting=setting, room="invisible_wall", actions="real"),
                      dict(setting=setting, room="simple", actions="real"))
         line += f" Latent wall index, invisible_wall - simple: {fmt(wi, 2)}."
@@ -404,15 +421,14 @@ TABLE_KEYS = ("best_val", "motion_middle", "motion_outer", "motion_free", "pred_
               "wall_index", "rho_geo_minus_euclid", "r2_x_knn", "r2_y_knn")
 
 
-def summary_markdown(rows, count_rows, cov_rows, seconds, probe_steps: int = PROBE_STEPS) -> str:
+def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS) -> str:
     lines = ["# The invisible wall under the microscope", "",
              "Produced by `python -m src investigate`. Every model is tested on the same held-out windows of an "
              f"`invisible_wall` probe trajectory ({probe_steps:,} steps, seed {PROBE_SEED} + seed). Cells: mean "
              "[95 % t-interval] over seeds.", ""]
-    if seconds:
-        lines += [f"The last call that wrote these tables took {seconds / 60:.1f} min of wall time; the runs in them "
-                  f"took {sum(r['seconds'] for r in rows) / 60:.1f} min of training in all "
-                  f"(the longest run {max(r['seconds'] for r in rows) / 60:.1f} min).", ""]
+    if rows:
+        lines += [f"The runs in these tables took {sum(r['seconds'] for r in rows) / 60:.1f} min of training in all "
+                  f"(one thread each; the longest run {max(r['seconds'] for r in rows) / 60:.1f} min).", ""]
     lines += ["## Findings", ""] + [f"- {f}" for f in findings(rows, count_rows, cov_rows)] + [""]
     lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
               "|" + "---|" * (3 + len(TABLE_KEYS))]
@@ -539,7 +555,7 @@ def cli_investigate(a: InvestigateArgs) -> None:
         write_csv(out / "coverage.csv", cov_rows)
     seconds = time.perf_counter() - t0
     write_json(out / "investigate.json", {"args": asdict(a), "seconds": seconds})
-    text = summary_markdown(rows, count_rows, cov_rows, seconds, a.probe_steps)
+    text = summary_markdown(rows, count_rows, cov_rows, a.probe_steps)
     write_text(out / "summary.md", text)
     draw(out, rows, count_rows, cov_rows)
     print(text.split("## Runs")[0])

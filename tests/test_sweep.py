@@ -126,7 +126,7 @@ def test_shipped_investigation_summary_matches_its_tables():
     from src.investigate import summary_markdown
 
     inv = SHIPPED / "invisible"
-    made = summary_markdown(read_csv(inv / "probe.csv"), read_csv(inv / "counts.csv"), read_csv(inv / "coverage.csv"), 0)
+    made = summary_markdown(read_csv(inv / "probe.csv"), read_csv(inv / "counts.csv"), read_csv(inv / "coverage.csv"))
     shipped = (inv / "summary.md").read_text()
     assert made.split("## Findings")[1] == shipped.split("## Findings")[1]
 
