@@ -21,7 +21,10 @@ what does it take? (book chapter "The invisible wall under the microscope")
    weighted by the model's own surprise, distance shading (fog), and fog with forward runs;
    each with ``shuffled`` and ``zero`` controls, in both rooms.
 
-No variant uses a privileged label (such as "this move was blocked") in training.
+No variant uses a privileged label (such as "this move was blocked") in training. The one
+setting that does, ``privileged-bumps``, is a positive control, not a variant: it up-weights
+the windows that end in a move the invisible wall stopped, to ask whether this model *can*
+learn the wall when the objective rewards it.
 Resumable: each run is a folder with its ``probe.json``; a finished run is skipped.
 """
 from __future__ import annotations
@@ -58,10 +61,20 @@ VARIANTS = {
     "surprise-loss": dict(weighting="surprise"),
     "fog": dict(fog=FOG),
     "fog-runs": dict(fog=FOG, policy="runs"),
+    "wide-code": dict(code_dim=16, state_dim=16),
 }
 """Variants (section 5), each at the paper's 10k steps and 3-d state."""
+POSITIVE = {"privileged-bumps": dict(weighting="bumps"), "privileged-bumps-16d": dict(weighting="bumps", state_dim=16),
+            "privileged-bumps-wide": dict(weighting="bumps", code_dim=16, state_dim=16)}
+"""The positive control: training windows whose last move the middle wall stopped weigh 20
+times more (:data:`src.train.BUMP_WEIGHT`), chosen with the simulator's labels. Not a method
+(no learner has those labels); it asks whether this model *can* learn the wall when the
+objective rewards it."""
+SETTINGS = {**SCALE, **VARIANTS, **POSITIVE}
+"""Every setting, in the order of the summary."""
 PRIORITY = ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
-            "100k-16d", "30k-16d", "long-window", "fog", "fog-runs")
+            "100k-16d", "30k-16d", "long-window", "fog", "fog-runs", "privileged-bumps",
+            "privileged-bumps-16d", "wide-code", "privileged-bumps-wide")
 """The order in which settings are run."""
 REPLICATIONS = {"fog-runs": (6, 11)}
 """Seeds trained as a pre-registered replication (rule fixed in commit fce555b before they
@@ -75,6 +88,10 @@ DESCRIBE = {
     "surprise-loss": "each window's loss weighted by the model's own error on it",
     "fog": f"distance shading (fog, range {FOG:.0f} px): every move changes the image's brightness",
     "fog-runs": "distance shading and the policy of forward runs together",
+    "privileged-bumps": "POSITIVE CONTROL, privileged: windows ending in a move the middle wall stopped weigh 20x",
+    "privileged-bumps-16d": "the same positive control with a 16-d state",
+    "privileged-bumps-wide": "the same positive control with a 16-d code per image and a 16-d state",
+    "wide-code": "a 16-d code per image and a 16-d state (the paper's are 3-d), so the code can hold the pose",
 }
 
 
@@ -108,14 +125,14 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
                     for c in ("real", "shuffled"):
                         out.append((label, o, room, c, s))
         if "variants" in a.parts:
-            for label, o in VARIANTS.items():
+            for label, o in {**VARIANTS, **POSITIVE}.items():
                 for room in ("invisible_wall", "simple"):
                     for c in ("real", "shuffled", "zero"):
                         out.append((label, dict(o), room, c, s))
     if a.settings:
-        unknown = set(a.settings) - set(SCALE) - set(VARIANTS)
+        unknown = set(a.settings) - set(SETTINGS)
         if unknown:
-            raise InputError(f"unknown setting(s) {', '.join(sorted(unknown))}; choose from {', '.join(list(SCALE) + list(VARIANTS))}")
+            raise InputError(f"unknown setting(s) {', '.join(sorted(unknown))}; choose from {', '.join(SETTINGS)}")
         out = [t for t in out if t[0] in a.settings]
     return out
 
@@ -177,6 +194,19 @@ def run_task(args) -> dict:
     for g in GROUPS:
         for k, v in bt[g].items():
             row[f"{k}_{g}"] = v
+    if label in POSITIVE:
+        # Did the model fit the very windows it was told to weigh? Its own training windows.
+        from .data import window_starts
+        from .world import collect
+
+        traj = collect(room, config.steps, seed, config.policy, config.fog)
+        own = behavioural_test(run.model, traj, room, actions=actions, seed=seed, n=config.n,
+                               starts=window_starts(len(traj), config.n)[0], fog=config.fog)
+        for g in GROUPS:
+            row[f"train_motion_{g}"] = own[g]["motion"]
+            row[f"train_windows_{g}"] = own[g]["windows"]
+            row[f"train_pred_mse_{g}"] = own[g]["pred_mse"]
+            row[f"train_copy_mse_{g}"] = own[g]["copy_mse"]
     row["identity"] = config.identity()
     folder.mkdir(parents=True, exist_ok=True)
     write_json(done, row)
@@ -213,11 +243,11 @@ def read_csv(path) -> list[dict]:
 
 def merge_rows(old: list[dict], new: list[dict], key: tuple[str, ...]) -> list[dict]:
     """``old`` with every row that shares its ``key`` fields with a row of ``new`` replaced;
-    new keys are appended. Rows keep the column order of ``new`` where it has rows."""
+    new keys are appended. Every row gets every column of either (NaN where it has none)."""
     fresh = {tuple(r[k] for k in key): r for r in new}
     kept = [r for r in old if tuple(r.get(k) for k in key) not in fresh]
-    columns = list(new[0]) if new else (list(old[0]) if old else [])
-    return [{c: r.get(c, math.nan) for c in columns} for r in kept] + list(fresh.values())
+    columns = list(dict.fromkeys(c for r in list(new) + list(old) for c in r))  # every column, new ones first
+    return [{c: r.get(c, math.nan) for c in columns} for r in kept + list(fresh.values())]
 
 
 def finished_rows(a: InvestigateArgs) -> list[dict]:
@@ -358,7 +388,7 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
             f"stopped by the invisible wall (of {fmt([r['moves'] for r in c10], 0)} moves); "
             f"{fmt([100 * r['windows_with_middle_bump'] / r['windows'] for r in c10], 1)} % of all windows hold such a bump; "
             f"share of time left of the wall {fmt([r['left_share'] for r in c10], 2)}. Seeds {len(c10)}, mean [95 % interval].")
-    for setting in list(SCALE) + list(VARIANTS):
+    for setting in list(SETTINGS):
         if not _sel(rows, setting=setting, room="invisible_wall", actions="real"):
             continue
         ok, d = knows_wall(rows, setting)
@@ -432,7 +462,7 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS)
     lines += ["## Findings", ""] + [f"- {f}" for f in findings(rows, count_rows, cov_rows)] + [""]
     lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
               "|" + "---|" * (3 + len(TABLE_KEYS))]
-    for setting in list(SCALE) + list(VARIANTS):
+    for setting in list(SETTINGS):
         for room in ("invisible_wall", "simple"):
             for c in ("real", "shuffled", "zero"):
                 sel = _sel(rows, setting=setting, room=room, actions=c)
@@ -480,7 +510,7 @@ def draw(out: Path, rows, count_rows, cov_rows) -> None:
         fig.axes[0].legend(title="policy")
         save(fig, "counts.png")
     if rows:
-        settings = [s for s in list(SCALE) + list(VARIANTS) if _sel(rows, setting=s)]
+        settings = [s for s in list(SETTINGS) if _sel(rows, setting=s)]
         fig = Figure(figsize=(max(8, 1.3 * len(settings)), 3.4), facecolor="white", layout="constrained")
         axes = fig.subplots(1, 3, sharey=True)
         models = [("invisible_wall", "real"), ("simple", "real"), ("invisible_wall", "shuffled"), ("invisible_wall", "zero")]

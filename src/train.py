@@ -40,7 +40,12 @@ from .model import ModelConfig, PredictiveModel
 from .rooms import ROOM_NAMES
 
 TARGETS = ("next", "delta")
-WEIGHTINGS = ("uniform", "surprise")
+WEIGHTINGS = ("uniform", "surprise", "bumps")
+BUMP_WEIGHT = 20.0
+"""Loss weight of a training window whose last move the middle wall stopped, with
+``weighting="bumps"``. That weighting reads the simulator's label of blocked moves, which no
+learner has: it is a *privileged positive control* ("The invisible wall under the
+microscope"), never a method."""
 RUN_FILES = ("config.json", "model.pt", "history.json", "latents.npz")
 
 
@@ -58,7 +63,7 @@ class TrainConfig:
     state_dim: int = arg(3, "LSTM state size (paper: 3)")
     code_dim: int = arg(3, "encoder code size (paper: 3)")
     target: str = arg("next", "predict the next image (next) or the change o_n - o_{n-1} (delta)", choices=TARGETS)
-    weighting: str = arg("uniform", "per-window loss weights: uniform, or surprise (proportional to the model's own error)", choices=WEIGHTINGS)
+    weighting: str = arg("uniform", "per-window loss weights: uniform, surprise (proportional to the model's own error), or bumps (privileged control: windows whose last move the middle wall stopped weigh 20)", choices=WEIGHTINGS)
     epochs: int = arg(40, "training epochs; the best validation epoch is kept")
     batch_size: int = arg(128, "windows per batch")
     run_length: int = arg(32, "consecutive windows per run (frames shared inside a run)")
@@ -241,6 +246,12 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None) -> Run:
     history = {"train": [], "val": [], "lr": [], "epoch_seconds": [],
                "reference": reference_losses(traj.observations, train_starts, val_starts, n)}
     best, best_state, best_epoch = math.inf, None, -1
+    if config.weighting == "bumps":  # privileged: the simulator's blocked-move labels
+        from .probe import probe_groups
+
+        bump = np.zeros(int(train_starts.max()) + 1, dtype=np.float32)
+        bump[probe_groups(traj, config.room, n, starts=train_starts)["middle"]] = 1.0
+        history["bump_windows"] = int(bump.sum())
     bar = range(config.epochs)
     if config.progress:
         from tqdm.auto import tqdm
@@ -254,6 +265,9 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None) -> Run:
             if config.weighting == "surprise":
                 w = per.detach()
                 loss = (w / w.mean() * per).mean()
+            elif config.weighting == "bumps":
+                w = torch.as_tensor(1.0 + (BUMP_WEIGHT - 1.0) * bump[starts], device=per.device)
+                loss = (w * per).sum() / w.sum()
             else:
                 loss = per.mean()
             opt.zero_grad(set_to_none=True)

@@ -63,11 +63,11 @@ def test_bad_sweep_arguments(tmp_path):
 
 def test_investigate_smoke(tmp_path):
     r = subprocess.run([sys.executable, "-m", "src", "investigate", "--out", str(tmp_path / "inv"), "--seeds", "1",
-                        "--jobs", "1", "--settings", "10k-3d", "delta-target", "--probe-steps", "1500", "--smoke",
+                        "--jobs", "1", "--settings", "10k-3d", "delta-target", "privileged-bumps", "--probe-steps", "1500", "--smoke",
                         "--reuse", "", "--no-progress"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     text = (tmp_path / "inv" / "summary.md").read_text()
-    assert "10k-3d" in text and "delta-target" in text
+    assert "10k-3d" in text and "delta-target" in text and "POSITIVE CONTROL" in text
     for name in ("probe.csv", "counts.csv", "figures/motion.png", "figures/counts.png"):
         assert (tmp_path / "inv" / name).is_file(), name
     # adding a seed to one setting keeps every row already there (also those of other settings)
@@ -77,18 +77,22 @@ def test_investigate_smoke(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     rows = read_csv(tmp_path / "inv" / "probe.csv")
-    assert {(r["setting"], r["seed"]) for r in rows} == {("10k-3d", 0), ("10k-3d", 1), ("delta-target", 0)}
-    assert len(rows) == 4 + 4 + 6
+    assert {(r["setting"], r["seed"]) for r in rows} == {("10k-3d", 0), ("10k-3d", 1), ("delta-target", 0),
+                                                         ("privileged-bumps", 0)}
+    assert len(rows) == 4 + 4 + 6 + 6
+    # the positive control is also tested on its own training windows; the other settings are not
+    assert all(math.isfinite(r["train_windows_middle"]) == (r["setting"] == "privileged-bumps") for r in rows)
     assert {r["seed"] for r in read_csv(tmp_path / "inv" / "counts.csv")} == {0, 1}
 
 
 def test_merge_rows_replaces_by_key_and_keeps_the_rest(tmp_path):
     old = [dict(setting="a", seed=0, x=1.0), dict(setting="a", seed=1, x=2.0), dict(setting="b", seed=0, x=3.0)]
-    new = [dict(setting="a", seed=1, x=9.0, y=1.0), dict(setting="a", seed=2, x=5.0, y=2.0)]
+    new = [dict(setting="a", seed=1, x=9.0, y=1.0), dict(setting="a", seed=2, x=5.0, y=2.0, z=7.0)]
     merged = merge_rows(old, new, ("setting", "seed"))
     assert [(r["setting"], r["seed"], r["x"]) for r in merged] == [("a", 0, 1.0), ("b", 0, 3.0), ("a", 1, 9.0),
                                                                    ("a", 2, 5.0)]
     assert math.isnan(merged[0]["y"])                 # a column the old rows lack
+    assert all("z" in r for r in merged) and merged[-1]["z"] == 7.0 and math.isnan(merged[2]["z"])
     write_csv(tmp_path / "t.csv", merged)
     back = read_csv(tmp_path / "t.csv")
     assert sorted((r["setting"], r["seed"], r["x"]) for r in back) == sorted((r["setting"], r["seed"], r["x"]) for r in merged)

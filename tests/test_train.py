@@ -177,3 +177,14 @@ def test_cli_train_smoke_and_errors(tmp_path):
     r = run_cli("train", "--device", "cuda", "--steps", "300", "--epochs", "1", "--out", str(tmp_path / "y"), cwd=tmp_path)
     if not torch.cuda.is_available():
         assert r.returncode == 2 and "CUDA" in r.stderr
+
+
+def test_bump_weighting_is_a_privileged_control_that_only_touches_bump_windows():
+    # In simple no move is stopped by a middle wall: the weights are all 1 and the run is the uniform one.
+    a = train(tiny(room="simple", weighting="bumps", epochs=2))
+    b = train(tiny(room="simple", epochs=2))
+    assert a.history["bump_windows"] == 0 and a.history["train"] == b.history["train"]
+    # In invisible_wall some windows end in such a bump, and weighting them changes training.
+    c = train(tiny(room="invisible_wall", weighting="bumps", epochs=2, steps=3000))
+    d = train(tiny(room="invisible_wall", epochs=2, steps=3000))
+    assert c.history["bump_windows"] > 0 and c.history["train"] != d.history["train"]
