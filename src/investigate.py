@@ -65,7 +65,8 @@ VARIANTS = {
 }
 """Variants (section 5), each at the paper's 10k steps and 3-d state."""
 POSITIVE = {"privileged-bumps": dict(weighting="bumps"), "privileged-bumps-16d": dict(weighting="bumps", state_dim=16),
-            "privileged-bumps-wide": dict(weighting="bumps", code_dim=16, state_dim=16)}
+            "privileged-bumps-wide": dict(weighting="bumps", code_dim=16, state_dim=16),
+            "privileged-bumps-fog-runs": dict(weighting="bumps", fog=FOG, policy="runs")}
 """The positive control: training windows whose last move the middle wall stopped weigh 20
 times more (:data:`src.train.BUMP_WEIGHT`), chosen with the simulator's labels. Not a method
 (no learner has those labels); it asks whether this model *can* learn the wall when the
@@ -74,7 +75,7 @@ SETTINGS = {**SCALE, **VARIANTS, **POSITIVE}
 """Every setting, in the order of the summary."""
 PRIORITY = ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
             "100k-16d", "30k-16d", "long-window", "fog", "fog-runs", "privileged-bumps",
-            "privileged-bumps-16d", "wide-code", "privileged-bumps-wide")
+            "privileged-bumps-16d", "wide-code", "privileged-bumps-wide", "privileged-bumps-fog-runs")
 """The order in which settings are run."""
 REPLICATIONS = {"fog-runs": (6, 11)}
 """Seeds trained as a pre-registered replication (rule fixed in commit fce555b before they
@@ -92,6 +93,7 @@ DESCRIBE = {
     "privileged-bumps-16d": "the same positive control with a 16-d state",
     "privileged-bumps-wide": "the same positive control with a 16-d code per image and a 16-d state",
     "wide-code": "a 16-d code per image and a 16-d state (the paper's are 3-d), so the code can hold the pose",
+    "privileged-bumps-fog-runs": "the same positive control with fog-runs' camera and policy, the best-localised setting",
 }
 
 
@@ -414,7 +416,8 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
         rel = wall_specific(rows, setting)
         line += (f" Relative to each model's free moves (wall minus free, invisible_wall - simple): {fmt(rel, 2)}"
                  f"{' (below 0)' if interval(rel)[3] > 1 and interval(rel)[2] < 0 else ''}.")
-        broken = [r for r in _sel(rows, setting=setting) if r["best_val"] > 1.5 * r["copy_last"]]
+        broken = sorted((r for r in _sel(rows, setting=setting) if r["best_val"] > 1.5 * r["copy_last"]),
+                        key=lambda r: (r["room"], r["actions"], r["seed"]))
         if broken:
             line += (f" {len(broken)} run{'s' if len(broken) > 1 else ''} of this setting collapsed (validation MSE above 1.5 times that of "
                      "copying o_14): " + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}" for r in broken) + ".")
