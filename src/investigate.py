@@ -18,13 +18,13 @@ what does it take? (book chapter "The invisible wall under the microscope")
    occupancy (:func:`src.probe.match_occupancy`), then measured again.
 5. *Variants* that give the wall more weight without telling the model where it is: a
    policy of forward runs, predicting the change o_n - o_{n-1}, windows of 30, a loss
-   weighted by the model's own surprise, distance shading (fog), and fog with forward runs;
-   each with ``shuffled`` and ``zero`` controls, in both rooms.
+   weighted by the model's own surprise, distance shading (fog), fog with forward runs, and a
+   16-d code and state; each with ``shuffled`` and ``zero`` controls, in both rooms.
 
-No variant uses a privileged label (such as "this move was blocked") in training. The one
-setting that does, ``privileged-bumps``, is a positive control, not a variant: it up-weights
-the windows that end in a move the invisible wall stopped, to ask whether this model *can*
-learn the wall when the objective rewards it.
+No variant uses a privileged label (such as "this move was blocked") in training. The
+settings that do, ``privileged-bumps*`` (:data:`POSITIVE`), are positive controls, not
+variants: they up-weight the windows that end in a move the invisible wall stopped, to ask
+whether this model *can* learn the wall when the objective rewards it.
 Resumable: each run is a folder with its ``probe.json``; a finished run is skipped.
 """
 from __future__ import annotations
@@ -63,7 +63,7 @@ VARIANTS = {
     "fog-runs": dict(fog=FOG, policy="runs"),
     "wide-code": dict(code_dim=16, state_dim=16),
 }
-"""Variants (section 5), each at the paper's 10k steps and 3-d state."""
+"""Variants (section 5), each at the paper's 10k steps (and 3-d state unless named)."""
 POSITIVE = {"privileged-bumps": dict(weighting="bumps"), "privileged-bumps-16d": dict(weighting="bumps", state_dim=16),
             "privileged-bumps-wide": dict(weighting="bumps", code_dim=16, state_dim=16),
             "privileged-bumps-fog-runs": dict(weighting="bumps", fog=FOG, policy="runs")}
@@ -396,8 +396,9 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
         ok, d = knows_wall(rows, setting)
         iw = _sel(rows, setting=setting, room="invisible_wall", actions="real")
         sm = _sel(rows, setting=setting, room="simple", actions="real")
-        specific = [interval(de)[2] < 0 for de in (action_specific(rows, setting, c) for c in ("shuffled", "zero"))
-                    if len(de) > 1]
+        # real minus each control, where both were run with the same seeds
+        by_control = {c: de for c in ("shuffled", "zero") if len(de := action_specific(rows, setting, c)) > 1}
+        specific = [interval(de)[2] < 0 for de in by_control.values()]
         if ok is None:
             verdict = "unclear (too few seeds)"
         elif not ok:
@@ -425,11 +426,9 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
             if _sel(rows, setting=setting, room="invisible_wall", actions=c) and _sel(rows, setting=setting, room="simple", actions=c):
                 okc, dc = knows_wall(rows, setting, c)
                 line += f" With {c} actions: difference {fmt(dc, 2)} ({'knows' if okc else 'does not know'})."
-        for c in ("shuffled", "zero"):
-            de = action_specific(rows, setting, c)
-            if len(de) > 1:
-                line += (f" Real minus {c} (the part of the difference that needs the actions): {fmt(de, 2)}"
-                         f"{' (below 0)' if interval(de)[2] < 0 else ' (not below 0)'}.")
+        for c, de in by_control.items():
+            line += (f" Real minus {c} (the part of the difference that needs the actions): {fmt(de, 2)}"
+                     f"{' (below 0)' if interval(de)[2] < 0 else ' (not below 0)'}.")
         if setting in REPLICATIONS:
             lo, hi = REPLICATIONS[setting]
             part = [r for r in rows if r.get("setting") != setting or lo <= r["seed"] <= hi]
