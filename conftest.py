@@ -4,7 +4,7 @@
 - A checked cell keeps only its text output in the committed notebook
   (``book/refresh_outputs.py``): nbval compares that ``text/plain`` and ignores the rich
   forms of the same value, the HTML of a DataFrame and the Markdown of a verdict box
-  (``src.display.Box``), which the book renders and nbval cannot compare to a stored form.
+  (``src.figures.display.Box``), which the book renders and nbval cannot compare to a stored form.
 """
 import pytest
 

@@ -33,7 +33,7 @@ from jupyter_client.manager import KernelManager
 from nbclient import NotebookClient
 
 CHECK_TAG = "nbval-check-output"
-BOOK_ENV = "EMBODIED_TOPOLOGY_BOOK"  # src.interactive.BOOK_ENV: keeps plotly outputs light while executing
+BOOK_ENV = "EMBODIED_TOPOLOGY_BOOK"  # src.figures.interactive.BOOK_ENV: keeps plotly outputs light while executing
 
 
 class _CurrentEnv(KernelSpecManager):

@@ -8,17 +8,17 @@ import argparse
 import sys
 from dataclasses import dataclass
 
-from . import bench
-from .config import TrainArgs
 from .errors import InputError, atomic_path, check_writable
+from .experiments import bench
+from .experiments.investigate import InvestigateArgs, cli_investigate
+from .experiments.sweep import SweepArgs, cli_reproduce
 from .figures import show_figure
-from .investigate import InvestigateArgs, cli_investigate
+from .learning.config import TrainArgs
+from .learning.train import cli_train
 from .options import add_arguments, arg, from_namespace
-from .rooms import ROOM_NAMES
-from .sweep import SweepArgs, cli_reproduce
-from .train import cli_train
-from .trajectory import collect
-from .world import POLICIES
+from .world.policy import POLICIES
+from .world.rooms import ROOM_NAMES
+from .world.trajectory import collect
 
 
 @dataclass

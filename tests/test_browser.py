@@ -280,7 +280,7 @@ OVERFLOW_SELECTORS = (
 )
 #: Not measured: code *input* (a cell's source may be wide; it is code, read as code, and the
 #: chapters' style sets its own line length), and plotly figures. A plotly div is drawn by
-#: plotly.js with ``responsive: True`` (``src.interactive.CONFIG``): it resizes to its container,
+#: plotly.js with ``responsive: True`` (``src.figures.interactive.CONFIG``): it resizes to its container,
 #: and its inner layers (modebar, hover labels, absolutely placed SVGs) make scrollWidth
 #: meaningless. The output block *around* a figure is still measured, so a figure wider than
 #: the column is still caught there.

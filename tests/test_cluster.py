@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from src.cluster import parse_scheduler
+from src.experiments.cluster import parse_scheduler
 from src.errors import InputError
-from src.runs import RUN_FILES, load_run
-from src.sweep import SweepArgs, sweep
+from src.learning.runs import RUN_FILES, load_run
+from src.experiments.sweep import SweepArgs, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -51,7 +51,7 @@ def csv_without_seconds(path: Path) -> list[str]:
 
 @pytest.mark.slow
 def test_a_cluster_gives_the_local_pools_numbers(tmp_path):
-    from src.sweep import cli_reproduce
+    from src.experiments.sweep import cli_reproduce
 
     cli_reproduce(tiny(tmp_path / "pool"))
     cli_reproduce(tiny(tmp_path / "dask", scheduler="local:2"))

@@ -6,7 +6,7 @@ import pytest
 
 import src
 from src import metrics as M
-from src.rooms import PASSAGE, WALL_X
+from src.world.rooms import PASSAGE, WALL_X
 
 N = 1500
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import src
-from src.moves import middle_walls
-from src.probe import commanded_poses, match_occupancy, motion_fraction, occupancy, probe_groups, signal_counts
-from src.trajectory import walk
+from src.world.moves import middle_walls
+from src.measures.probe import commanded_poses, match_occupancy, motion_fraction, occupancy, probe_groups, signal_counts
+from src.world.trajectory import walk
 
 # A hand-made walk in invisible_wall: push east into the hidden wall's southern piece,
 # turn north, walk to the passage, turn east, cross it, then hit the east wall.
@@ -114,8 +114,8 @@ def test_a_blurred_copy_of_the_last_frame_moves_only_by_the_motion_fraction():
 
 
 def test_extra_inputs_are_the_stops_and_the_poses():
-    from src.data import extra_inputs
-    from src.moves import outcomes
+    from src.learning.data import extra_inputs
+    from src.world.moves import outcomes
 
     traj = src.collect("invisible_wall", 3000, seed=0)
     e = extra_inputs(traj, "invisible_wall", stop=True, pose=True)
@@ -132,8 +132,8 @@ def test_extra_inputs_are_the_stops_and_the_poses():
 def test_panoramic_camera_agrees_with_an_independent_ray_cast():
     import math
 
-    from src.camera import cast, cast_pymunk
-    from src.world import World
+    from src.world.camera import cast, cast_pymunk
+    from src.world.physics import World
 
     room = src.make_room("wall")
     world, rng = World(room), np.random.default_rng(5)
@@ -147,7 +147,7 @@ def test_panoramic_camera_agrees_with_an_independent_ray_cast():
 
 
 def test_step_kinds_name_turns_free_moves_slides_and_stops():
-    from src.moves import kinds
+    from src.world.moves import kinds
 
     head_on = walk("simple", (15.0, 100.0, np.pi), np.array([(10.0, 0.0)] * 2 + [(0.0, 0.5), (0.0, 0.0)], np.float32))
     assert list(kinds(head_on, np.arange(3))) == ["free", "stop", "turn"]
@@ -158,10 +158,10 @@ def test_step_kinds_name_turns_free_moves_slides_and_stops():
 def test_counts_read_the_walk_a_model_trains_on():
     """The investigation's counts at L steps are those of the training walk of L steps (not the
     first L steps of a longer walk, which is another walk)."""
-    from src.config import TrainConfig
-    from src.investigate import InvestigateArgs, counts
-    from src.moves import outcomes
-    from src.train import collect_for
+    from src.learning.config import TrainConfig
+    from src.experiments.investigate import InvestigateArgs, counts
+    from src.world.moves import outcomes
+    from src.learning.train import collect_for
 
     rows = counts(InvestigateArgs(seeds=1, first_seed=2, smoke=True))
     row = next(r for r in rows if r["policy"] == "random" and r["steps"] == 1000)

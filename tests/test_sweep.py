@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from src.errors import InputError
-from src.stats import interval
-from src.sweep import SweepArgs, cli_reproduce, load_rows, sweep
-from src.tables import merge_rows, read_csv, write_csv
+from src.measures.stats import interval
+from src.experiments.sweep import SweepArgs, cli_reproduce, load_rows, sweep
+from src.experiments.tables import merge_rows, read_csv, write_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "results"
@@ -64,7 +64,7 @@ def test_one_tiny_run_through_the_sweep_and_its_summary(tmp_path):
 
 
 def test_investigation_plan():
-    from src.investigate import InvestigateArgs, run_config, tasks
+    from src.experiments.investigate import InvestigateArgs, run_config, tasks
 
     a = InvestigateArgs(seeds=2, settings=["10k-3d", "fog-runs"], parts=["scale", "variants"])
     plan = tasks(a)
@@ -150,12 +150,12 @@ def test_shipped_results_match_the_code(tmp_path):
 
     import torch
 
-    from src.inference import encode
-    from src.metrics import all_metrics
-    from src.runs import load_run
-    from src.sweep import run_config
-    from src.train import lr_factor, train
-    from src.trajectory import collect
+    from src.learning.inference import encode
+    from src.measures.metrics import all_metrics
+    from src.learning.runs import load_run
+    from src.experiments.sweep import run_config
+    from src.learning.train import lr_factor, train
+    from src.world.trajectory import collect
 
     folder = SHIPPED / "runs" / "invisible_wall-real-0"
     shipped = json.loads((folder / "metrics.json").read_text())
@@ -184,7 +184,7 @@ def test_shipped_results_match_the_code(tmp_path):
 def test_shipped_investigation_summary_matches_its_tables():
     """The shipped summary's findings and tables are what the code makes of the shipped CSVs,
     so a change to how findings are decided fails until results/invisible is regenerated."""
-    from src.investigate_report import summary_markdown
+    from src.experiments.investigate_report import summary_markdown
 
     inv = SHIPPED / "invisible"
     shares = read_csv(inv / "shares.csv") if (inv / "shares.csv").is_file() else ()
@@ -195,7 +195,7 @@ def test_shipped_investigation_summary_matches_its_tables():
 
 
 def test_action_specific_is_the_real_difference_minus_the_controls():
-    from src.verdicts import action_specific, knows_wall
+    from src.measures.verdicts import action_specific, knows_wall
 
     def rows(shuffled_gap):
         out = []

@@ -9,14 +9,14 @@ import pytest
 import torch
 
 import src
-from src.config import RunOptions, TrainConfig
-from src.data import condition_actions, window_starts
-from src.inference import encode
-from src.model import ModelConfig, PredictiveModel
-from src.runs import load_model, load_run
-from src.settings import LADDER
-from src.step import make_batches, tensors, window_index, window_loss
-from src.train import train
+from src.learning.config import RunOptions, TrainConfig
+from src.learning.data import condition_actions, window_starts
+from src.learning.inference import encode
+from src.learning.model import ModelConfig, PredictiveModel
+from src.learning.runs import load_model, load_run
+from src.experiments.settings import LADDER
+from src.learning.step import make_batches, tensors, window_index, window_loss
+from src.learning.train import train
 
 
 @pytest.fixture(scope="module")
@@ -128,7 +128,7 @@ def test_save_load_gives_identical_z(tmp_path, traj):
     (tmp_path / "run" / "latents.npz").unlink()
     light = load_run(tmp_path / "run")
     assert light.latents is None
-    from src.train import validation_latents
+    from src.learning.train import validation_latents
     again = validation_latents(light)
     np.testing.assert_allclose(again["z"], lat["z"], atol=1e-6)
     np.testing.assert_array_equal(again["starts"], lat["starts"])
@@ -215,7 +215,7 @@ def test_label_free_settings_read_no_simulator_label(weighting, extra):
     moves were blocked, and the poses) are scrambled: it reads only images and actions."""
     import math
 
-    from src.trajectory import Trajectory, collect
+    from src.world.trajectory import Trajectory, collect
 
     cfg = tiny(weighting=weighting, epochs=2, **extra)
     traj = collect(cfg.room, cfg.steps, cfg.seed, fov=math.radians(cfg.fov))
@@ -230,8 +230,8 @@ def test_every_rung_trains_on_a_tiny_budget(rung, tmp_path):
     """Each rung of the ladder is a plain TrainConfig: it trains, saves, loads and predicts."""
     from dataclasses import replace
 
-    from src.data import extra_inputs
-    from src.inference import predict
+    from src.learning.data import extra_inputs
+    from src.learning.inference import predict
 
     cfg = replace(TrainConfig(**LADDER[rung]), steps=600, epochs=1, threads=1, head=min(LADDER[rung].get("head", 0), 8))
     run = train(cfg, options=RunOptions(out=str(tmp_path / rung)))

@@ -1,10 +1,10 @@
-"""The verdict rules (``src.verdicts``) on synthetic rows: each rule says what it promises,
+"""The verdict rules (``src.measures.verdicts``) on synthetic rows: each rule says what it promises,
 and turns the other way when the numbers do."""
 from __future__ import annotations
 
 import pytest
 
-from src import verdicts as V
+from src.measures import verdicts as V
 
 SEEDS = range(5)
 
@@ -125,7 +125,7 @@ def test_the_blur_free_verdicts():
 
 
 def test_the_chapters_tables_say_what_the_verdicts_say():
-    from src.investigate_tables import error_against_copying, ladder_rows, overview, readings
+    from src.experiments.investigate_tables import error_against_copying, ladder_rows, overview, readings
 
     rows = blur_free_rows("told") + blur_free_rows("30k-16d", free=0.05, knows=False)
     ladder = {r["rung"]: r for r in ladder_rows(rows)}

@@ -9,10 +9,11 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import src
-from src.camera import cast, cast_pymunk
-from src.rooms import PASSAGE, WALL_X
-from src.trajectory import Trajectory
-from src.world import RADIUS, World, random_actions
+from src.world.camera import cast, cast_pymunk
+from src.world.rooms import PASSAGE, WALL_X
+from src.world.trajectory import Trajectory
+from src.world.physics import RADIUS, World
+from src.world.policy import random_actions
 
 ROOMS = src.ROOM_NAMES
 

@@ -1,0 +1,347 @@
+"""The invisible wall under the microscope: does the agent learn it, from which signal, and
+what does it take? (book chapter "The invisible wall under the microscope"; the settings are
+in :mod:`src.experiments.settings`, the summary and figures in :mod:`src.experiments.investigate_report`).
+
+``python -m src investigate --out results/invisible --seeds 3 --jobs 2``
+
+1. *Signal counts*: how much evidence of the wall a random walk holds, against its length
+   (:func:`src.measures.probe.signal_counts`).
+2. *Behavioural test*: every model is run on the same held-out windows of an
+   ``invisible_wall`` probe trajectory (30,000 steps, seed 10,000 + seed, never trained on),
+   grouped by what happened to the last move (stopped by the middle wall, stopped by an
+   outer wall, free); the motion fraction says whether the model predicts the move or "no
+   change" (:func:`src.measures.probe.behavioural_test`). Models from ``simple`` see the very same
+   images (the rooms look alike), so they are the reference that cannot know the wall.
+3. *Experience and capacity*: 10k, 30k and 100k steps, 3-d and 16-d state, ``real`` and
+   ``shuffled`` actions. Longer trajectories get fewer epochs (40, 14, 6), so that each run
+   makes at least as many updates as a paper run.
+4. *Coverage control*: ``simple``'s latent states resampled to ``invisible_wall``'s x-y
+   occupancy (:func:`src.measures.probe.match_occupancy`), then measured again.
+5. *Variants* that give the wall more weight without telling the model where it is: a
+   policy of forward runs, predicting the change o_n - o_{n-1}, windows of 30, a loss
+   weighted by the model's own surprise, distance shading (fog), fog with forward runs, and a
+   16-d code and state; each with ``shuffled`` and ``zero`` controls, in both rooms.
+
+No variant uses a privileged label (such as "this move was blocked") in training. The
+settings that do, ``privileged-bumps*`` (:data:`src.experiments.settings.POSITIVE`), are positive
+controls, not variants: they up-weight the windows that end in a move the invisible wall
+stopped, to ask whether this model *can* learn the wall when the objective rewards it.
+Resumable: each run is a folder with its ``probe.json``; a finished run is skipped.
+"""
+from __future__ import annotations
+
+import contextlib
+import functools
+import json
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, write_json, write_text
+from ..learning.config import RunOptions, TrainConfig
+from ..learning.data import CONDITIONS, window_starts
+from ..learning.runs import find_run, run_name, save_run
+from ..learning.train import collect_for, train, validation_latents
+from ..measures.metrics import all_metrics
+from ..measures.probe import GROUPS, READINGS, behavioural_test, loss_shares, match_occupancy, occupancy, signal_counts
+from ..measures.stats import select
+from ..options import arg
+from ..world.camera import FOV
+from ..world.trajectory import collect
+from .cluster import connect, parse_scheduler
+from .investigate_figures import draw
+from .investigate_report import summary_markdown
+from .runner import run_many
+from .settings import COUNT_LENGTHS, LADDER, POSITIVE, PRIORITY, PROBE_SEED, PROBE_STEPS, SCALE, SETTINGS, VARIANTS
+from .tables import merge_rows, read_csv, write_csv
+
+PARTS = ("counts", "scale", "variants", "coverage", "ladder", "shares")
+SHARE_SETTINGS = ("10k-3d",)
+"""Where the loss lies is measured on the paper's setting (the invisible_wall models)."""
+PROBE_VERSION = 2
+"""Version of what ``probe.json`` holds: 2 adds the counterfactual reading and the perfect
+predictor's. A run measured by an older version is measured again from its weights."""
+PROBE_KEY = ("setting", "room", "actions", "seed")
+COUNT_KEY = ("policy", "seed", "steps")
+
+
+@dataclass
+class InvestigateArgs:
+    """Probe the invisible wall: counts, behavioural test, experience, capacity, coverage, variants."""
+
+    out: str = arg("results/invisible", "output folder")
+    seeds: int = arg(3, "how many seeds: first_seed .. first_seed + seeds - 1")
+    first_seed: int = arg(0, "the first seed (to add seeds to a finished investigation)")
+    jobs: int = arg(2, "parallel training processes (one torch thread each)")
+    scheduler: str = arg("", "run on a Dask cluster: its scheduler's address (tcp://HOST:8786) or local:N (N local workers); empty: the local pool of --jobs")
+    device: str = arg("cpu", "device each run trains on (a worker's own GPU with --scheduler); not part of a run's identity", choices=("cpu", "cuda", "auto"))
+    parts: list[str] = arg(["counts", "scale", "variants", "coverage"], f"which parts to run, of {', '.join(PARTS)}")
+    conditions: list[str] = arg([], "only these action conditions (default: each part's own; the ladder's rungs: real only)")
+    reuse: str = arg("results", "a sweep's results folder whose identical runs are reused (empty: none)")
+    settings: list[str] = arg([], "only these settings (default: all of section 3 and 5)")
+    probe_steps: int = arg(PROBE_STEPS, "length of the held-out probe trajectory")
+    smoke: bool = arg(False, "a tiny budget (600-step trajectories, 1 epoch) to check the pipeline, not to measure")
+    progress: bool = arg(True, "show a progress bar")
+
+
+def seed_range(a: InvestigateArgs) -> range:
+    return range(a.first_seed, a.first_seed + a.seeds)
+
+
+def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
+    """(setting, overrides, room, actions, seed) of every training run."""
+    out = []
+    for s in seed_range(a):
+        if "scale" in a.parts:
+            for label, o in SCALE.items():
+                for room in ("invisible_wall", "simple"):
+                    for c in ("real", "shuffled"):
+                        out.append((label, o, room, c, s))
+        if "variants" in a.parts:
+            for label, o in {**VARIANTS, **POSITIVE}.items():
+                for room in ("invisible_wall", "simple"):
+                    for c in ("real", "shuffled", "zero"):
+                        out.append((label, dict(o), room, c, s))
+        if "ladder" in a.parts:
+            for label, o in LADDER.items():
+                for room in ("invisible_wall", "simple"):
+                    for c in a.conditions or ["real"]:
+                        out.append((label, dict(o), room, c, s))
+    if a.conditions:
+        out = [t for t in out if t[3] in a.conditions]
+    if a.settings:
+        unknown = set(a.settings) - set(SETTINGS)
+        if unknown:
+            raise InputError(f"unknown setting(s) {', '.join(sorted(unknown))}; choose from {', '.join(SETTINGS)}")
+        out = [t for t in out if t[0] in a.settings]
+    return out
+
+
+@functools.lru_cache(maxsize=4)
+def probe_trajectory(seed: int, steps: int = PROBE_STEPS, fog: float | None = None, fov: float = FOV):
+    """The held-out probe walk (random policy), rendered with the camera the model was trained on."""
+    return collect("invisible_wall", steps, PROBE_SEED + seed, fog=fog, fov=fov)
+
+
+def run_config(a: InvestigateArgs, overrides, room, actions, seed) -> TrainConfig:
+    kw = dict(epochs=40, steps=10_000)
+    kw.update(overrides)
+    if a.smoke:
+        kw.update(epochs=1, steps=600 * max(1, kw["steps"] // 10_000) if kw["steps"] <= 30_000 else 1_200)
+        kw.update(head=min(kw.get("head", 0), 8))
+    return TrainConfig(room=room, actions=actions, seed=seed, threads=1, **kw)
+
+
+def run_folder(a: InvestigateArgs, label, config: TrainConfig) -> Path:
+    return Path(a.out) / "runs" / label / run_name(config.room, config.actions, config.seed)
+
+
+def measure(label: str, run, probe_steps: int) -> dict:
+    """One row of ``probe.csv``: the run's losses, every metric of its validation latents, and
+    the behavioural test on the probe walk (and, for a positive control, on its own
+    training windows)."""
+    config, lat = run.config, validation_latents(run)
+    row = dict(setting=label, room=config.room, actions=config.actions, seed=config.seed, steps=config.steps,
+               state_dim=config.state_dim, best_val=run.history["best_val"],
+               copy_last=run.history["reference"]["copy_last"], seconds=run.history["seconds"], source="")
+    row.update(all_metrics(lat["z"], lat["poses"], config.room, seed=config.seed))
+    row.update(probe_row(label, run, probe_steps))
+    return row
+
+
+def probe_row(label: str, run, probe_steps: int) -> dict:
+    """The behavioural test of one run on its probe walk (and, for a privileged setting, on its
+    own training windows: did it fit the very windows it was told about?)."""
+    config, row = run.config, {}
+    walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad)
+    bt = behavioural_test(run.model, walk, config, "invisible_wall")
+    for g in GROUPS:
+        for k in READINGS:
+            row[f"{k}_{g}"] = bt[g][k]
+    if label in POSITIVE or config.privileged:
+        traj = collect_for(config)
+        own = behavioural_test(run.model, traj, config, config.room, starts=window_starts(len(traj), config.n)[0])
+        for g in GROUPS:
+            row[f"train_motion_{g}"] = own[g]["motion"]
+            row[f"train_windows_{g}"] = own[g]["windows"]
+            row[f"train_pred_mse_{g}"] = own[g]["pred_mse"]
+            row[f"train_copy_mse_{g}"] = own[g]["copy_mse"]
+            row[f"train_cf_{g}"] = own[g]["cf"]
+    return row
+
+
+def compute(task) -> dict:
+    """In a worker: train the run on ``device`` (unless the parent found it on disk) and measure
+    it. The model comes back on the CPU, so that a GPU worker's result loads anywhere."""
+    label, config, found, probe_steps, device = task
+    run = found or train(config, options=RunOptions(device=device))
+    row = measure(label, run, probe_steps)
+    run.model.cpu()
+    return {"row": row, "run": None if found else run}
+
+
+def probe_done(folder: Path, config: TrainConfig) -> bool:
+    """The run in ``folder`` is measured: its ``probe.json`` holds the identity of ``config``,
+    measured by this :data:`PROBE_VERSION`."""
+    try:
+        row = json.loads((folder / "probe.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return (isinstance(row.get("identity"), dict) and row.get("probe_version") == PROBE_VERSION
+            and TrainConfig.from_dict(row["identity"]).identity() == config.identity())
+
+
+def run_all(a: InvestigateArgs, client=None) -> None:
+    """Train and measure every run of ``a`` that is not measured yet (most telling settings first),
+    in the local pool or, with ``a.scheduler``, on the Dask cluster (``client``, if connected)."""
+    todo, names = [], []
+    order = sorted(tasks(a), key=lambda t: (PRIORITY.index(t[0]) if t[0] in PRIORITY else len(PRIORITY), t[4]))
+    for label, overrides, room, actions, seed in order:
+        config = run_config(a, overrides, room, actions, seed)
+        folder = run_folder(a, label, config)
+        if probe_done(folder, config):
+            continue
+        candidates = ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]
+        found = find_run(config, candidates)
+        todo.append((label, config, found, a.probe_steps, a.device))
+        names.append(f"{label}/{run_name(room, actions, seed)}")
+
+    def write(task, result):
+        label, config = task[0], task[1]
+        folder = run_folder(a, label, config)
+        if result["run"] is not None:
+            save_run(result["run"], folder, overwrite=True)
+        row = dict(result["row"], source=str(result["run"].out if result["run"] is not None else task[2].out))
+        row["identity"] = config.identity()
+        row["probe_version"] = PROBE_VERSION
+        folder.mkdir(parents=True, exist_ok=True)
+        write_json(folder / "probe.json", row)
+
+    run_many(compute, todo, a.jobs, a.progress, "investigate", names, on_result=write,
+             scheduler=client if client is not None else a.scheduler or None)
+
+
+def finished_rows(a: InvestigateArgs) -> list[dict]:
+    """The probe rows of every finished run of the full plan (all settings), in plan order."""
+    rows = []
+    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder"],
+                                                                conditions=list(CONDITIONS))):
+        path = run_folder(a, label, run_config(a, overrides, room, actions, seed)) / "probe.json"
+        if path.is_file():
+            row = json.loads(path.read_text())
+            if row.pop("probe_version", None) != PROBE_VERSION:
+                continue
+            row.pop("identity", None)
+            rows.append(row)
+    return rows
+
+
+# --- the parts that need no training ------------------------------------------------------
+
+def counts(a: InvestigateArgs) -> list[dict]:
+    """Section 1: evidence of the wall against trajectory length, per seed and policy.
+
+    Each length L is its own walk, ``collect(invisible_wall, L, seed, policy)``: the very walk a
+    model trained on L steps sees. (The first L steps of a longer walk are another walk: the
+    policy draws the speeds of the whole walk at once.)"""
+    rows = []
+    lengths = COUNT_LENGTHS[:2] if a.smoke else COUNT_LENGTHS
+    for policy in ("random", "runs"):
+        for s in seed_range(a):
+            for L in lengths:
+                traj = collect("invisible_wall", L, s, policy)
+                rows += [dict(policy=policy, seed=s, **r) for r in signal_counts(traj, "invisible_wall")]
+    return rows
+
+
+def coverage(a: InvestigateArgs, rows: list[dict]) -> list[dict]:
+    """Section 4: simple's validation latents resampled to invisible_wall's occupancy, then
+    measured in invisible_wall's geometry (its wall line and geodesic distances)."""
+    out = []
+    for s in seed_range(a):
+        src = select(rows, setting="10k-3d", room="simple", actions="real", seed=s)
+        tgt = select(rows, setting="10k-3d", room="invisible_wall", actions="real", seed=s)
+        if not src or not tgt or not all((Path(r[0]["source"]) / "latents.npz").is_file() for r in (src, tgt)):
+            continue   # a run known only from the shipped probe.csv: its coverage row is kept as it was
+        with np.load(Path(src[0]["source"]) / "latents.npz") as f:
+            z, poses = f["z"], f["poses"]
+        with np.load(Path(tgt[0]["source"]) / "latents.npz") as f:
+            tpose = f["poses"]
+        idx, missing = match_occupancy(poses, tpose, bins=10, seed=s)
+        # measured in invisible_wall's geometry (geodesic around its wall): the null of a z
+        # that cannot know the wall, with invisible_wall's coverage
+        m = all_metrics(z[idx], poses[idx], "invisible_wall", seed=s)
+        tv = float(np.abs(occupancy(poses) - occupancy(tpose)).sum() / 2)
+        out.append(dict(seed=s, tv_before=tv, tv_after=float(np.abs(occupancy(poses[idx]) - occupancy(tpose)).sum() / 2),
+                        unmatched_mass=missing, wall_index_resampled=m["wall_index"],
+                        rho_diff_resampled=m["rho_geo_minus_euclid"], wall_index_simple=src[0]["wall_index"],
+                        wall_index_invisible=tgt[0]["wall_index"]))
+    return out
+
+
+def shares(a: InvestigateArgs) -> list[dict]:
+    """Where the training loss of the paper's invisible_wall models lies (:func:`src.measures.probe.loss_shares`)."""
+    out = []
+    for label in SHARE_SETTINGS:
+        for s in seed_range(a):
+            config = run_config(a, SETTINGS[label], "invisible_wall", "real", s)
+            folder = run_folder(a, label, config)
+            run = find_run(config, ([Path(a.reuse) / "runs" / run_name("invisible_wall", "real", s)] if a.reuse else [])
+                           + [folder])
+            if run is None:
+                continue
+            for g, v in loss_shares(run.model, collect_for(config), config).items():
+                out.append(dict(setting=label, seed=s, group=g, **v))
+    return out
+
+
+def cli_investigate(a: InvestigateArgs) -> None:
+    bad = set(a.parts) - set(PARTS)
+    if bad:
+        raise InputError(f"unknown part(s) {', '.join(sorted(bad))}; choose from {', '.join(PARTS)}")
+    if a.seeds < 1 or a.jobs < 1 or a.first_seed < 0:
+        raise InputError("--seeds and --jobs must be >= 1 and --first-seed >= 0")
+    bad = set(a.conditions) - set(CONDITIONS)
+    if bad:
+        raise InputError(f"unknown action condition(s) {', '.join(sorted(bad))}; choose from {', '.join(CONDITIONS)}")
+    tasks(a)   # an unknown setting fails here, before anything is written
+    parse_scheduler(a.scheduler)
+    # a scheduler is reached before anything is written; an unreachable one fails here
+    with connect(a.scheduler) if a.scheduler else contextlib.nullcontext() as client:
+        _investigate(a, client)
+
+
+def _investigate(a: InvestigateArgs, client) -> None:
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    # Each table is merged with the one already in --out: a new row replaces the old row with
+    # the same key, and rows this call did not make (other seeds, other settings, runs whose
+    # folders are not shipped) are kept. So adding seeds or settings loses nothing.
+    count_rows = merge_rows(read_csv(out / "counts.csv"), counts(a) if "counts" in a.parts else [], COUNT_KEY)
+    if count_rows:
+        write_csv(out / "counts.csv", count_rows)
+    run_all(a, client)
+    rows = merge_rows(read_csv(out / "probe.csv"), finished_rows(a), PROBE_KEY)
+    if rows:
+        write_csv(out / "probe.csv", rows)
+    cov_rows = merge_rows(read_csv(out / "coverage.csv"), coverage(a, rows) if "coverage" in a.parts else [],
+                          ("seed",))
+    if cov_rows:
+        write_csv(out / "coverage.csv", cov_rows)
+    share_rows = merge_rows(read_csv(out / "shares.csv"), shares(a) if "shares" in a.parts else [],
+                            ("setting", "seed", "group"))
+    if share_rows:
+        write_csv(out / "shares.csv", share_rows)
+    seconds = time.perf_counter() - t0
+    write_json(out / "investigate.json", {"args": asdict(a), "seconds": seconds})
+    text = summary_markdown(rows, count_rows, cov_rows, a.probe_steps, share_rows)
+    write_text(out / "summary.md", text)
+    draw(out, rows, count_rows, cov_rows)
+    print(text.split("## Runs")[0])
+
+
+__all__ = ["InvestigateArgs", "PARTS", "tasks", "probe_trajectory", "run_config", "run_folder", "measure", "compute",
+           "run_all", "finished_rows", "counts", "coverage", "shares", "cli_investigate"]

@@ -1,0 +1,142 @@
+"""The investigation's figures (book chapter "The invisible wall under the microscope"):
+evidence against walk length, the readings per setting, experience and capacity, coverage,
+and the ladder of controls."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..figures import coverage_figure
+from ..figures.canvas import COLUMN_WIDTH, save_png
+from ..measures.stats import interval, select
+from ..measures.verdicts import knows_wall
+from ..world.trajectory import collect
+from .settings import COUNT_LENGTHS, LADDER, SETTINGS
+
+
+def _mean_ci(values):
+    m, lo, hi, k = interval(values)
+    return m, (0.0 if not np.isfinite(lo) else m - lo), (0.0 if not np.isfinite(hi) else hi - m)
+
+
+def ladder_figure(rows, settings=None) -> Figure | None:
+    """The ladder: one row per rung, the blur-free reading of the invisible_wall model at
+    invisible-wall stops (filled) and on free moves (open), mean and 95 % interval over seeds;
+    the simple model at the same stops (grey cross) and the perfect predictor (stars)."""
+    settings = [s for s in (settings or ("30k-16d",) + tuple(LADDER))
+                if select(rows, setting=s, room="invisible_wall", actions="real")]
+    if not settings:
+        return None
+    fig = Figure(figsize=(COLUMN_WIDTH, 0.42 * len(settings) + 1.2), facecolor="white", layout="constrained")
+    ax = fig.subplots()
+    for i, s in enumerate(settings):
+        y = len(settings) - 1 - i
+        iw = select(rows, setting=s, room="invisible_wall", actions="real")
+        sm = select(rows, setting=s, room="simple", actions="real")
+        for key, dy, style in (("cf_free", 0.12, dict(mfc="white", color="C0")), ("cf_middle", -0.12, dict(color="C3"))):
+            m, lo, hi = _mean_ci([r[key] for r in iw])
+            ax.errorbar([m], [y + dy], xerr=[[lo], [hi]], fmt="o", ms=6, capsize=3, **style)
+        ax.plot([interval([r["cf_middle"] for r in sm])[0]], [y - 0.12], "x", color="0.45", ms=7, mew=2)
+        ax.plot([interval([r["perfect_middle"] for r in iw])[0]], [y - 0.12], "*", color="black", ms=10)
+        ax.plot([interval([r["perfect_free"] for r in iw])[0]], [y + 0.12], "*", color="black", ms=10, mfc="white")
+    ax.set_yticks(range(len(settings)), settings[::-1], fontsize=7)
+    ax.tick_params(axis="x", labelsize=7)
+    ax.axvline(0, color="0.7", lw=0.8)
+    ax.set_xlabel("blur-free reading: how much of the commanded move the prediction carries", fontsize=8)
+    handles = [ax.plot([], [], "o", color="C0", mfc="white")[0], ax.plot([], [], "o", color="C3")[0],
+               ax.plot([], [], "x", color="0.45", mew=2)[0], ax.plot([], [], "*", color="black")[0]]
+    fig.legend(handles, ["invisible_wall model, free moves", "invisible_wall model, stops at the invisible wall",
+                         "simple model, the same stops", "perfect predictor (open: free, filled: stops)"],
+               loc="outside lower center", ncol=2, fontsize=7, frameon=False)
+    return fig
+
+
+def _errorbar(ax, xs, values, **kw):
+    """Means with their 95 % intervals at ``xs``, one list of values per x."""
+    m = [_mean_ci(v) for v in values]
+    ax.errorbar(xs, [x[0] for x in m], yerr=[[x[1] for x in m], [x[2] for x in m]], capsize=2, **kw)
+
+
+def counts_figure(count_rows) -> Figure:
+    """Evidence of the invisible wall against the length of the walk, for both policies."""
+    fig = Figure(figsize=(COLUMN_WIDTH, 2.4), facecolor="white", layout="constrained")
+    for ax, key, title in zip(fig.subplots(1, 3), ("crossings", "stops_middle", "slides"),
+                              ("passage crossings", "stops at the invisible wall", "moves that slid along it")):
+        for policy, col in (("random", "C0"), ("runs", "C1")):
+            value = (lambda r: r["blocked_middle"] - r["stops_middle"]) if key == "slides" else (lambda r: r[key])
+            _errorbar(ax, COUNT_LENGTHS, [[value(r) for r in select(count_rows, policy=policy, steps=L)]
+                                          for L in COUNT_LENGTHS], marker="o", ms=3, color=col, label=policy)
+        ax.set(xscale="log", yscale="log")
+        ax.set_xlabel("steps of the walk", fontsize=8)
+        ax.set_title(title, fontsize=8)
+        ax.tick_params(labelsize=7)
+    fig.legend(*fig.axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7,
+               frameon=False, title="policy", title_fontsize=7)
+    return fig
+
+
+def differences_figure(rows, settings) -> Figure:
+    """The motion fraction's verdict per setting: at stops at the invisible wall, the
+    invisible_wall model minus the simple model (real actions), paired by seed, with its 95 %
+    interval; below 0 would mean the invisible_wall model predicts less motion into the wall."""
+    fig = Figure(figsize=(COLUMN_WIDTH, 0.28 * len(settings) + 0.9), facecolor="white", layout="constrained")
+    ax = fig.subplots()
+    for i, s in enumerate(settings):
+        _, d = knows_wall(rows, s)
+        m, lo, hi = _mean_ci(d)
+        ax.errorbar([m], [len(settings) - 1 - i], xerr=[[lo], [hi]], fmt="o", ms=4, capsize=2, color="C0")
+    ax.axvline(0, color="0.5", lw=0.8)
+    ax.set_yticks(range(len(settings)), settings[::-1], fontsize=7)
+    ax.tick_params(axis="x", labelsize=7)
+    ax.set_xlabel("motion fraction at the invisible wall: invisible_wall model - simple model", fontsize=8)
+    return fig
+
+
+def scale_figure(rows) -> Figure:
+    """Experience and capacity: the blur-free reading on free moves, the wall index and the
+    kNN R² of x, against the length of the walk, 3-d and 16-d state."""
+    fig = Figure(figsize=(COLUMN_WIDTH, 2.5), facecolor="white", layout="constrained")
+    titles = {"cf_free": "blur-free reading, free moves", "wall_index": "wall index", "r2_x_knn": "R² of x from z"}
+    for ax, (key, title) in zip(fig.subplots(1, 3), titles.items()):
+        for j, (room, d, col, ls) in enumerate((("invisible_wall", 3, "C0", "-"), ("simple", 3, "C1", "-"),
+                                                 ("invisible_wall", 16, "C0", "--"), ("simple", 16, "C1", "--"))):
+            steps = [n for n in (10_000, 30_000, 100_000) if select(rows, setting=f"{n // 1000}k-{d}d", room=room)]
+            xs = [n * (1 + 0.06 * (j - 1.5)) for n in steps]   # side by side, so the bars do not overlap
+            _errorbar(ax, xs, [[r[key] for r in select(rows, setting=f"{n // 1000}k-{d}d", room=room, actions="real")]
+                               for n in steps], color=col, ls=ls, marker="o", ms=3, label=f"{room}, {d}-d state")
+        ax.set_xscale("log")
+        ax.set_xlabel("steps of the walk", fontsize=8)
+        ax.set_title(title, fontsize=8)
+        ax.tick_params(labelsize=7)
+    fig.legend(*fig.axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7, frameon=False)
+    return fig
+
+
+def draw(out: Path, rows, count_rows, cov_rows) -> None:
+    """Every figure of the investigation, into ``out/figures``: counts, the motion fraction's
+    verdicts per setting (motion.png), the blur-free readings per setting (settings.png),
+    experience and capacity (scale.png), the ladder (ladder.png) and coverage (coverage.png)."""
+    figdir = out / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+
+    def save(fig, name):
+        if fig is not None:
+            save_png(fig, figdir / name)
+
+    if count_rows and "stops_middle" in count_rows[0]:
+        save(counts_figure(count_rows), "counts.png")
+    settings = [s for s in SETTINGS if s not in LADDER and select(rows, setting=s, room="invisible_wall", actions="real")]
+    if settings:
+        save(differences_figure(rows, settings), "motion.png")
+        save(ladder_figure(rows, settings), "settings.png")
+    if any(select(rows, setting=f"{n}k-{d}d") for n in (10, 30, 100) for d in (3, 16)):
+        save(scale_figure(rows), "scale.png")
+    save(ladder_figure(rows) if rows else None, "ladder.png")
+    if cov_rows:
+        save(coverage_figure([collect(room, 10_000, 0) for room in ("simple", "invisible_wall")], bins=20,
+                             titles=["simple, seed 0", "invisible_wall, seed 0"]), "coverage.png")
+
+
+__all__ = ["draw", "ladder_figure", "counts_figure", "differences_figure", "scale_figure"]

@@ -1,0 +1,205 @@
+"""The investigation's summary: plain statements of what every setting shows (rules in
+:mod:`src.measures.verdicts`), the tables of ``summary.md`` and the figures (book chapter "The
+invisible wall under the microscope")."""
+from __future__ import annotations
+
+from ..learning.config import TrainConfig
+from ..measures.stats import fmt, interval, paired, select
+from ..measures.verdicts import (
+    action_specific,
+    collapsed,
+    knows_wall,
+    knows_wall_cf,
+    predicts_motion,
+    prize,
+    replicated,
+    rung_passes,
+    wall_specific,
+    wall_verdict,
+)
+from .settings import COUNT_LENGTHS, DESCRIBE, LADDER, PROBE_SEED, PROBE_STEPS, REPLICATIONS, SETTINGS
+
+
+def findings(rows, count_rows, cov_rows) -> list[str]:
+    out = []
+    c10 = select(count_rows, policy="random", steps=10_000)
+    if c10 and "stops_middle" in c10[0]:
+        out.append(
+            "**Signal.** In a random walk of 10,000 steps (the paper's data length; per seed, the walk "
+            "the paper-setting models train on) the agent crosses the passage "
+            f"{fmt([r['crossings'] for r in c10], 1)} times; {fmt([r['stops_middle'] for r in c10], 0)} of its "
+            f"{fmt([r['moves'] for r in c10], 0)} moves are stops at the invisible wall (the wall took at least half of "
+            f"the move), and {fmt([r['blocked_middle'] - r['stops_middle'] for r in c10], 0)} more only slide along it; "
+            f"{fmt([100 * r['windows_ending_in_stop'] / r['windows'] for r in c10], 1)} % of all windows end in such a "
+            f"stop (the windows the behavioural test reads) and {fmt([100 * r['windows_with_stop'] / r['windows'] for r in c10], 1)} % "
+            f"hold one; share of time left of the wall {fmt([r['left_share'] for r in c10], 2)}. Seeds {len(c10)}, "
+            "mean [95 % interval].")
+    for setting in [s for s in SETTINGS if s not in LADDER]:
+        if not select(rows, setting=setting, room="invisible_wall", actions="real"):
+            continue
+        ok, d = knows_wall(rows, setting)
+        iw = select(rows, setting=setting, room="invisible_wall", actions="real")
+        sm = select(rows, setting=setting, room="simple", actions="real")
+        # real minus each control, where both were run with the same seeds
+        by_control = {c: de for c in ("shuffled", "zero") if len(de := action_specific(rows, setting, c)) > 1}
+        verdict = wall_verdict(ok, [interval(de)[2] < 0 for de in by_control.values()])
+        seeds = sorted({r["seed"] for r in iw})
+        line = (f"**{setting}** ({DESCRIBE.get(setting, setting.replace('-', ' '))}; seeds {seeds[0]}-{seeds[-1]}): "
+                f"motion fraction on moves stopped by "
+                f"the invisible wall: invisible_wall model {fmt([r['motion_middle'] for r in iw], 2)}, simple model "
+                f"{fmt([r['motion_middle'] for r in sm], 2)}; paired difference {fmt(d, 2)} -> {verdict}. "
+                f"Control, moves stopped by a visible wall: {fmt([r['motion_outer'] for r in iw], 2)}; free moves "
+                f"{fmt([r['motion_free'] for r in iw], 2)}.")
+        rel = wall_specific(rows, setting)
+        line += (f" Relative to each model's free moves (wall minus free, invisible_wall - simple): {fmt(rel, 2)}"
+                 f"{' (below 0)' if interval(rel)[3] > 1 and interval(rel)[2] < 0 else ''}.")
+        broken = collapsed(rows, setting)
+        if broken:
+            line += (f" {len(broken)} run{'s' if len(broken) > 1 else ''} of this setting collapsed (validation MSE above 1.5 times that of "
+                     "copying o_14): " + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}" for r in broken) + ".")
+        for c in ("shuffled", "zero"):
+            if select(rows, setting=setting, room="invisible_wall", actions=c) and select(rows, setting=setting, room="simple", actions=c):
+                okc, dc = knows_wall(rows, setting, c)
+                line += f" With {c} actions: difference {fmt(dc, 2)} ({'knows' if okc else 'does not know'})."
+        for c, de in by_control.items():
+            line += (f" Real minus {c} (the part of the difference that needs the actions): {fmt(de, 2)}"
+                     f"{' (below 0)' if interval(de)[2] < 0 else ' (not below 0)'}.")
+        if setting in REPLICATIONS:
+            lo, hi = REPLICATIONS[setting]
+            okr, dr = replicated(rows, setting, (lo, hi))
+            if len(dr) > 1:
+                line += (f" Pre-registered replication, seeds {lo}-{hi} alone: difference {fmt(dr, 2)} -> "
+                         f"{'replicated' if okr else 'NOT replicated'}.")
+        wi = list(paired(rows, "wall_index", dict(setting=setting, room="invisible_wall", actions="real"),
+                         dict(setting=setting, room="simple", actions="real")).values())
+        line += f" Latent wall index, invisible_wall - simple: {fmt(wi, 2)}."
+        line += blur_free(rows, setting)
+        out.append(line)
+    if cov_rows:
+        out.append(
+            "**Coverage control.** simple's latents resampled to invisible_wall's x-y occupancy (total variation "
+            f"{fmt([r['tv_before'] for r in cov_rows], 3)} -> {fmt([r['tv_after'] for r in cov_rows], 3)}): wall index "
+            f"{fmt([r['wall_index_resampled'] for r in cov_rows], 2)} against {fmt([r['wall_index_simple'] for r in cov_rows], 2)} "
+            f"before resampling and {fmt([r['wall_index_invisible'] for r in cov_rows], 2)} for invisible_wall.")
+    return out
+
+
+def blur_free(rows, setting: str) -> str:
+    """The sentences of the counterfactual (blur-free) reading for one setting: the
+    precondition first, then the scale-free verdict; '' for runs measured before it existed."""
+    pre = predicts_motion(rows, setting)
+    if pre["ok"] is None:
+        return ""
+    k = knows_wall_cf(rows, setting)
+    iw = select(rows, setting=setting, room="invisible_wall", actions="real")
+    text = (f" **Blur-free reading** (prediction minus the same prediction with the last move's v set to 0): free moves "
+            f"{fmt(pre['cf'], 2)} against the perfect predictor's {fmt(pre['perfect'], 2)} -> "
+            f"{'predicts forward motion' if pre['ok'] else 'does NOT predict forward motion (precondition fails)'}; "
+            f"invisible-wall stops {fmt([r['cf_middle'] for r in iw], 2)}, visible-wall stops "
+            f"{fmt([r['cf_outer'] for r in iw], 2)}. Stop-to-free ratio: invisible_wall model {fmt(k['iw'], 2)}, simple "
+            f"model {fmt(k['simple'], 2)}, perfect predictor {fmt(k['perfect'], 2)}; invisible_wall - simple "
+            f"{fmt(k['vs_simple'], 2)}; invisible_wall - halfway {fmt(k['d'], 2)} -> ")
+    if not pre["ok"]:
+        return text + "cannot know the wall (it does not predict the move)."
+    return text + ("KNOWS THE WALL." if k["ok"] else "does not know the wall." if k["ok"] is False else "unclear.")
+
+
+def ladder(rows) -> list[str]:
+    """One plain statement per rung of the ladder, bottom (told the answer) to top (label-free)."""
+    out = []
+    for setting in ("30k-16d",) + tuple(LADDER):
+        pre = predicts_motion(rows, setting)
+        if pre["ok"] is None:
+            continue
+        k = knows_wall_cf(rows, setting)
+        iw = select(rows, setting=setting, room="invisible_wall", actions="real")
+        passes = rung_passes(rows, setting)
+        word = {True: "PASSES", False: "fails", None: "unclear"}[passes]
+        line = (f"**{setting}** ({DESCRIBE.get(setting, 'rung 0: no extra input, 30,000 steps, 16-d state')}; seeds "
+                f"{', '.join(str(s) for s in sorted({r['seed'] for r in iw}))}): {word}. Free moves {fmt(pre['cf'], 2)} "
+                f"(perfect {fmt(pre['perfect'], 2)}); ratio invisible_wall {fmt(k['iw'], 2)}, simple {fmt(k['simple'], 2)}, "
+                f"perfect {fmt(k['perfect'], 2)}; localisation (kNN R² of x, y) {fmt([r['r2_x_knn'] for r in iw], 2)}, "
+                f"{fmt([r['r2_y_knn'] for r in iw], 2)}.")
+        p = prize(rows, setting, label_free=not TrainConfig(**LADDER.get(setting, {})).privileged)
+        for c, d in p["controls"].items():
+            if d:
+                line += f" Real minus {c} (cf at the wall, invisible_wall - simple): {fmt(d, 2)}."
+        out.append(line)
+    return out
+
+
+TABLE_KEYS = ("best_val", "motion_middle", "motion_outer", "motion_free", "cf_middle", "cf_free", "pred_mse_middle",
+              "copy_mse_middle", "wall_index", "rho_geo_minus_euclid", "r2_x_knn", "r2_y_knn")
+
+
+def loss_at_stake(share_rows) -> list[str]:
+    """Where the paper's models' training loss lies, one line per group of windows."""
+    names = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
+             "free": "free forward moves", "slide": "moves that slid along a wall", "turn": "turns"}
+    out = []
+    for g, name in names.items():
+        sel = select(share_rows, group=g)
+        if not sel:
+            continue
+        line = (f"**{name}**: {fmt([100 * r['windows'] for r in sel], 1)} % of the windows carry "
+                f"{fmt([100 * r['loss'] for r in sel], 1)} % of the loss")
+        if g.startswith("stop"):
+            line += (f"; the model's own 'no move' prediction there would change the total loss by "
+                     f"{fmt([-100 * r['stopped'] for r in sel], 2)} %")
+        out.append(line + ".")
+    return out
+
+
+def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS, share_rows=()) -> str:
+    lines = ["# The invisible wall under the microscope", "",
+             "Produced by `python -m src investigate`. Every model is tested on the same held-out windows of an "
+             f"`invisible_wall` probe trajectory ({probe_steps:,} steps, seed {PROBE_SEED} + seed). Cells: mean "
+             "[95 % t-interval] over seeds.", ""]
+    if rows:
+        lines += [f"The runs in these tables took {sum(r['seconds'] for r in rows) / 60:.1f} min of training in all "
+                  f"(one thread each; the longest run {max(r['seconds'] for r in rows) / 60:.1f} min).", ""]
+    lines += ["## Findings", ""] + [f"- {f}" for f in findings(rows, count_rows, cov_rows)] + [""]
+    old = [r for r in rows if not isinstance(r.get("cf_free"), (int, float)) or r["cf_free"] != r["cf_free"]]
+    if old:
+        kinds = sorted({f"{r['setting']} ({r['actions']})" for r in old})
+        lines += [f"**Not read blur-free:** {len(old)} runs of these tables come from an earlier release whose weights "
+                  "were not kept, and were not trained again: " + ", ".join(kinds) + ". They keep their motion-fraction "
+                  "readings; the blur-free sentences above use only the runs that have one.", ""]
+    stake = loss_at_stake(share_rows)
+    if stake:
+        seeds = sorted({r["seed"] for r in share_rows})
+        lines += ["## The loss at stake", "",
+                  f"Training windows of the paper's setting (`invisible_wall`, real actions, 10,000 steps, seeds "
+                  f"{seeds[0]}-{seeds[-1]}), grouped by their last step; per-window MSE of the trained model. A perfect "
+                  "prediction of a group would remove its whole share.", ""] + [f"- {x}" for x in stake] + [""]
+    rungs = ladder(rows)
+    if rungs:
+        lines += ["## The ladder of controls", "",
+                  "Each rung trained on `invisible_wall` and on `simple` (30,000 steps, 16-d state unless named), read "
+                  "blur-free on the probe walk. A rung passes when its models predict free moves (at least half the "
+                  "perfect predictor's reading) and know the wall (stop-to-free ratio at most halfway between the "
+                  "simple model's and the perfect predictor's, 95 % interval of the paired difference below 0).", ""]
+        lines += [f"- {r}" for r in rungs] + [""]
+    lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
+              "|" + "---|" * (3 + len(TABLE_KEYS))]
+    for setting in list(SETTINGS):
+        for room in ("invisible_wall", "simple"):
+            for c in ("real", "shuffled", "zero"):
+                sel = select(rows, setting=setting, room=room, actions=c)
+                if sel:
+                    lines.append(f"| {setting} | {room} | {c} | " + " | ".join(fmt([r[k] for r in sel], 3) for k in TABLE_KEYS) + " |")
+    lines += ["", "## Evidence against trajectory length (random policy, invisible_wall)", "",
+              "| steps | crossings | stops at the invisible wall | windows ending in one |", "|---|---|---|---|"]
+    for L in COUNT_LENGTHS:
+        sel = select(count_rows, policy="random", steps=L)
+        if sel and "stops_middle" in sel[0]:
+            lines.append(f"| {L:,} | {fmt([r['crossings'] for r in sel], 1)} | {fmt([r['stops_middle'] for r in sel], 1)} | "
+                         f"{fmt([r['windows_ending_in_stop'] for r in sel], 1)} |")
+    lines += ["", "Motion fraction: projection of (prediction - o_{n-1}) on (image at the commanded, unblocked pose - "
+              "o_{n-1}), pooled over windows; 0 = predicts no change, 1 = predicts the full move. It credits a blurred "
+              "copy of o_{n-1} with motion. Blur-free reading: the same projection of (prediction - the same model's "
+              "prediction with the last move's v set to 0). A stop is a move the wall cut to less than half of v.", ""]
+    return "\n".join(lines)
+
+
+__all__ = ["findings", "summary_markdown", "TABLE_KEYS"]

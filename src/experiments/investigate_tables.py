@@ -1,0 +1,128 @@
+"""The investigation's results as table rows for the chapters "The invisible wall under the
+microscope" and "What would it take?": one dict per group, setting or rung, with
+``mean [lo, hi]`` cells over seeds and verdicts in words (``src.figures.display.table`` shows them).
+
+Every verdict comes from :mod:`src.measures.verdicts`; nothing here decides anything.
+"""
+from __future__ import annotations
+
+from ..learning.config import TrainConfig
+from ..measures.stats import below_zero, fmt, select
+from ..measures.verdicts import knows_wall, knows_wall_cf, predicts_motion, rung_passes
+from .settings import COUNT_LENGTHS, DESCRIBE, LADDER, SETTINGS
+
+GROUP_NAMES = {"free": "free moves", "middle": "stops at the invisible wall", "outer": "stops at a visible wall"}
+SHARE_NAMES = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
+               "free": "free forward moves", "slide": "moves that slid along a wall", "turn": "turns"}
+
+
+def _values(rows, key, **fields):
+    return [r[key] for r in select(rows, **fields)]
+
+
+def readings(rows, setting: str, actions: str = "real") -> list[dict]:
+    """Per group of windows: the motion fraction and the blur-free reading of the
+    invisible_wall and the simple model of ``setting``, and the perfect predictor's."""
+    out = []
+    for g, name in GROUP_NAMES.items():
+        iw, sm = dict(setting=setting, room="invisible_wall", actions=actions), dict(setting=setting, room="simple",
+                                                                                      actions=actions)
+        out.append({"windows": name, "motion fraction, invisible_wall": fmt(_values(rows, f"motion_{g}", **iw), 2),
+                    "motion fraction, simple": fmt(_values(rows, f"motion_{g}", **sm), 2),
+                    "blur-free, invisible_wall": fmt(_values(rows, f"cf_{g}", **iw), 2),
+                    "blur-free, simple": fmt(_values(rows, f"cf_{g}", **sm), 2),
+                    "perfect predictor": fmt(_values(rows, f"perfect_{g}", **iw), 2)})
+    return out
+
+
+def error_against_copying(rows, settings, actions: str = "real") -> list[dict]:
+    """Per setting: the invisible_wall model's MSE on free moves against the MSE of copying
+    o_{n-1} on the same windows (what a model that predicts no change at all would make)."""
+    out = []
+    for s in settings:
+        f = dict(setting=s, room="invisible_wall", actions=actions)
+        if select(rows, **f):
+            out.append({"setting": s, "model's MSE on free moves": fmt(_values(rows, "pred_mse_free", **f), 4),
+                        "copying o_{n-1}": fmt(_values(rows, "copy_mse_free", **f), 4),
+                        "model / copying": fmt([a / b for a, b in zip(_values(rows, "pred_mse_free", **f),
+                                                                      _values(rows, "copy_mse_free", **f))], 1)})
+    return out
+
+
+def overview(rows, settings=None) -> list[dict]:
+    """Per setting (real actions): the old verdict (motion fraction) and the blur-free one."""
+    out = []
+    for s in settings or [s for s in SETTINGS if s not in LADDER]:
+        if not select(rows, setting=s, room="invisible_wall", actions="real"):
+            continue
+        ok_old, d = knows_wall(rows, s)
+        pre, k = predicts_motion(rows, s), knows_wall_cf(rows, s)
+        seeds = sorted({r["seed"] for r in select(rows, setting=s, room="invisible_wall", actions="real")})
+        out.append({"setting": s, "seeds": f"{seeds[0]}-{seeds[-1]}",
+                    "motion fraction at the wall, invisible_wall - simple": fmt(d, 2),
+                    "blur-free on free moves (perfect: 1)": fmt(pre["cf"], 2),
+                    "predicts moves?": {True: "yes", False: "no", None: "n/a"}[pre["ok"]],
+                    "stop-to-free ratio, invisible_wall / simple": f"{fmt(k['iw'], 2)} / {fmt(k['simple'], 2)}",
+                    "knows the wall?": "yes" if (pre["ok"] and k["ok"]) else "no" if pre["ok"] is not None else "n/a"})
+    return out
+
+
+def ladder_rows(rows) -> list[dict]:
+    """Per rung of the ladder (and its rung 0, ``30k-16d``): what it gives the model, the
+    precondition, the stop-to-free ratios, whether the invisible_wall model's ratio is below
+    the simple model's (paired by seed, 95 % interval below 0: it holds back at the wall,
+    a description, not the verdict), localisation and the verdict of
+    :func:`src.measures.verdicts.rung_passes`."""
+    out = []
+    for s in ("30k-16d",) + tuple(LADDER):
+        iw = select(rows, setting=s, room="invisible_wall", actions="real")
+        if not iw:
+            continue
+        pre, k, passes = predicts_motion(rows, s), knows_wall_cf(rows, s), rung_passes(rows, s)
+        out.append({"rung": s, "labels": "privileged" if TrainConfig(**LADDER.get(s, {})).privileged else "label-free",
+                    "blur-free on free moves": fmt(pre["cf"], 2),
+                    "ratio, invisible_wall": fmt(k["iw"], 2), "ratio, simple": fmt(k["simple"], 2),
+                    "ratio, perfect": fmt(k["perfect"], 2), "invisible_wall - simple": fmt(k["vs_simple"], 2),
+                    "holds back at the wall?": {True: "yes", False: "no", None: "n/a"}[below_zero(k["vs_simple"])],
+                    "R² of x, y from z": f"{fmt(_values(iw, 'r2_x_knn'), 2)}, {fmt(_values(iw, 'r2_y_knn'), 2)}",
+                    "verdict": {True: "passes", False: "fails", None: "unclear"}[passes]
+                    + ("" if pre["ok"] in (True, None) else ": under half a move")})
+    return out
+
+
+def describe(settings) -> list[dict]:
+    """What each setting or rung is, in words."""
+    return [{"setting": s, "what": DESCRIBE.get(s, s.replace("-", " "))} for s in settings]
+
+
+def share_rows(shares) -> list[dict]:
+    """Where the paper models' training loss lies, per group of windows (percent)."""
+    out = []
+    for g, name in SHARE_NAMES.items():
+        sel = select(shares, group=g)
+        if sel:
+            out.append({"windows ending in": name, "share of windows, %": fmt([100 * r["windows"] for r in sel], 1),
+                        "share of the loss, %": fmt([100 * r["loss"] for r in sel], 1),
+                        "'no move' there would change the loss by, %":
+                            fmt([-100 * r["stopped"] for r in sel], 2) if "stopped" in sel[0] and g.startswith("stop")
+                            else ""})
+    return out
+
+
+def count_rows(counts, policy: str = "random") -> list[dict]:
+    """Evidence of the invisible wall in the walk of each length, one per seed (the walk a model
+    of that length trains on; stops as :mod:`src.world.moves` defines them)."""
+    out = []
+    for L in COUNT_LENGTHS:
+        sel = select(counts, policy=policy, steps=L)
+        if sel and "stops_middle" in sel[0]:
+            out.append({"steps": f"{L:,}", "crossings": fmt(_values(sel, "crossings"), 1),
+                        "stops at the invisible wall": fmt(_values(sel, "stops_middle"), 0),
+                        "slides along it": fmt([r["blocked_middle"] - r["stops_middle"] for r in sel], 0),
+                        "windows ending in a stop, %": fmt([100 * r["windows_ending_in_stop"] / r["windows"]
+                                                            for r in sel], 1)})
+    return out
+
+
+__all__ = ["readings", "error_against_copying", "overview", "ladder_rows", "describe", "share_rows", "count_rows",
+           "GROUP_NAMES", "SHARE_NAMES"]

@@ -1,0 +1,106 @@
+"""The settings of the invisible-wall investigation (``python -m src investigate``; book
+chapter "The invisible wall under the microscope"): experience and capacity, the variants,
+the positive controls, and the held-out probe walk every model is tested on.
+
+Each setting is a set of :class:`~src.learning.config.TrainConfig` overrides, trained on
+``invisible_wall`` and on ``simple`` under several action conditions.
+"""
+from __future__ import annotations
+
+PROBE_STEPS = 30_000
+PROBE_SEED = 10_000
+EPOCHS = {10_000: 40, 30_000: 14, 100_000: 6}
+FOG = 300.0
+"""Range (px) of the distance shading in the fog variants: every forward move then changes
+the brightness of what is ahead, so a move the invisible wall stops is a clear surprise."""
+COUNT_LENGTHS = (1_000, 3_000, 10_000, 30_000, 100_000)
+
+SCALE = {f"{s // 1000}k-{d}d": dict(steps=s, state_dim=d, epochs=EPOCHS[s])
+         for s in (10_000, 30_000, 100_000) for d in (3, 16)}
+"""Experience and capacity settings (section 3); ``10k-3d`` is the paper's."""
+VARIANTS = {
+    "runs-policy": dict(policy="runs"),
+    "delta-target": dict(target="delta"),
+    "long-window": dict(n=30),
+    "surprise-loss": dict(weighting="surprise"),
+    "fog": dict(fog=FOG),
+    "fog-runs": dict(fog=FOG, policy="runs"),
+    "wide-code": dict(code_dim=16, state_dim=16),
+}
+"""Variants (section 5), each at the paper's 10k steps (and 3-d state unless named)."""
+POSITIVE = {"privileged-bumps": dict(weighting="bumps"), "privileged-bumps-16d": dict(weighting="bumps", state_dim=16),
+            "privileged-bumps-wide": dict(weighting="bumps", code_dim=16, state_dim=16),
+            "privileged-bumps-fog-runs": dict(weighting="bumps", fog=FOG, policy="runs")}
+"""The positive control: training windows whose last move the middle wall stopped weigh 20
+times more (:data:`src.learning.train.BUMP_WEIGHT`), chosen with the simulator's labels. Not a method
+(no learner has those labels); it asks whether this model *can* learn the wall when the
+objective rewards it."""
+LADDER_BASE = dict(steps=30_000, epochs=EPOCHS[30_000], state_dim=16)
+"""Every rung of the ladder: 30,000 steps (14 epochs) and a 16-d state, so that the state can
+hold a pose beside the image; its rung 0 is the setting ``30k-16d``."""
+FIT = dict(skip=True, weighting="moves", epochs=40)
+"""What lets the model predict forward moves at all (found on the ladder's first rungs): the
+decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, and 40 epochs."""
+LADDER = {
+    "told": dict(LADDER_BASE, stop_input=True),
+    "told-change": dict(LADDER_BASE, stop_input=True, weighting="change"),
+    "told-fit": dict(LADDER_BASE, stop_input=True, **FIT),
+    "pose": dict(LADDER_BASE, pose_input=True),
+    "pose-bumps": dict(LADDER_BASE, pose_input=True, weighting="bumps"),
+    "pose-deep": dict(LADDER_BASE, pose_input=True, head=64),
+    "pose-fit": dict(LADDER_BASE, pose_input=True, **FIT),
+    "pose-fit-bumps": dict(LADDER_BASE, pose_input=True, **dict(FIT, weighting="bumps")),
+    "panoramic": dict(LADDER_BASE, fov=360.0),
+    "panoramic-runs-100k": dict(LADDER_BASE, fov=360.0, policy="runs", steps=100_000, epochs=EPOCHS[100_000]),
+    "panoramic-change": dict(LADDER_BASE, fov=360.0, weighting="change"),
+    "panoramic-head": dict(LADDER_BASE, fov=360.0, change_head=1.0),
+    "panoramic-fit": dict(LADDER_BASE, fov=360.0, **FIT),
+    "panoramic-fit-100k": dict(LADDER_BASE, fov=360.0, **dict(FIT, epochs=12), steps=100_000),
+}
+"""The ladder of controls, from "told the answer" to label-free; each rung removes one
+obstacle. The first four read simulator labels (privileged); from ``panoramic`` on, nothing
+but what the agent senses and does."""
+SETTINGS = {**SCALE, **VARIANTS, **POSITIVE, **LADDER}
+"""Every setting, in the order of the summary."""
+PRIORITY = tuple(LADDER) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
+            "100k-16d", "30k-16d", "long-window", "fog", "fog-runs", "privileged-bumps",
+            "privileged-bumps-16d", "wide-code", "privileged-bumps-wide", "privileged-bumps-fog-runs")
+"""The order in which settings are run."""
+REPLICATIONS = {"fog-runs": (6, 11)}
+"""Seeds trained as a pre-registered replication: the rule (the real-action paired difference
+of :func:`src.measures.verdicts.knows_wall` over these seeds alone has a 95 % interval below 0) was
+committed to the repository before these seeds were trained. The summary reports them on
+their own as well."""
+DESCRIBE = {
+    "10k-3d": "the paper's setting: 10,000 steps, 3-d state",
+    "10k-16d": "10,000 steps, a 16-d state",
+    "30k-3d": "30,000 steps (14 epochs), 3-d state",
+    "30k-16d": "30,000 steps (14 epochs), a 16-d state; rung 0 of the ladder",
+    "100k-3d": "100,000 steps (6 epochs), 3-d state",
+    "100k-16d": "100,000 steps (6 epochs), a 16-d state",
+    "runs-policy": "exploration by runs of 3-8 forward moves at v ~ U(5, 10)",
+    "delta-target": "predict the change o_n - o_{n-1} instead of o_n",
+    "long-window": "windows of n = 30 instead of 15",
+    "surprise-loss": "each window's loss weighted by the model's own error on it",
+    "fog": f"distance shading (fog, range {FOG:.0f} px): every move changes the image's brightness",
+    "fog-runs": "distance shading and the policy of forward runs together",
+    "privileged-bumps": "POSITIVE CONTROL, privileged: windows ending in a move the middle wall stopped weigh 20x",
+    "privileged-bumps-16d": "the same positive control with a 16-d state",
+    "privileged-bumps-wide": "the same positive control with a 16-d code per image and a 16-d state",
+    "wide-code": "a 16-d code per image and a 16-d state (the paper's are 3-d), so the code can hold the pose",
+    "privileged-bumps-fog-runs": "the same positive control with fog-runs' camera and policy, the best-localised setting",
+    "told": "LADDER 1, privileged: told the answer, one extra input per step that is 1 where the move was stopped by the middle wall",
+    "told-change": "LADDER 1 with rung 7's loss: told the answer, each window's loss divided by the change it saw",
+    "told-fit": "LADDER 1, fitted: told the answer, a decoder that sees o_{n-1}, moves weigh 10x, 40 epochs",
+    "pose-fit": "LADDER 2, fitted: the pose as input, a decoder that sees o_{n-1}, moves weigh 10x, 40 epochs",
+    "pose-fit-bumps": "LADDER 3, fitted: the pose as input, a decoder that sees o_{n-1}, 40 epochs, stops at the middle wall weigh 20x",
+    "panoramic-fit": "LADDER 5, fitted, label-free: the panoramic camera, a decoder that sees o_{n-1}, moves weigh 10x, 40 epochs",
+    "panoramic-fit-100k": "LADDER 6, fitted, label-free: as panoramic-fit with 100,000 steps (12 epochs)",
+    "pose": "LADDER 2, privileged: the true pose of every input frame as extra input",
+    "pose-bumps": "LADDER 3, privileged: the pose as input, and windows ending in a stop at the middle wall weigh 20x",
+    "pose-deep": "LADDER 4, privileged: the pose as input, and a two-layer MLP (64 units) between the state and the decoder",
+    "panoramic": "LADDER 5, label-free: a panoramic camera (360 degrees, the same 256 pixels), so one image fixes the position",
+    "panoramic-runs-100k": "LADDER 6, label-free: the panoramic camera with the policy of forward runs, 100,000 steps",
+    "panoramic-change": "LADDER 7, label-free: the panoramic camera, each window's loss divided by the change it saw",
+    "panoramic-head": "LADDER 7, label-free: the panoramic camera and a head that predicts whether the image will change",
+}

@@ -1,0 +1,39 @@
+"""Pictures and tables for the book, in one namespace (``src.figures.X``): rooms from above,
+observation strips, coverage, actions, windows, predictions, learned states and loss curves.
+Each function's docstring names the chapter that uses it.
+
+``canvas`` (:class:`BookFigure`: white, shows itself as a PNG in a notebook; saving), ``world``
+(pictures of the world and its data), ``learned`` (pictures of what a model learned),
+``interactive`` (plotly figures), ``display`` (tables and verdict boxes for the chapters).
+Default sizes keep every figure within the book's text column
+(:data:`~src.figures.canvas.COLUMN_WIDTH`: about 676 px once saved), so that it is shown at
+full size and its text reads.
+"""
+from __future__ import annotations
+
+from ..world.topdown import draw_room, top_down_array
+from .canvas import COLUMN_WIDTH, BookFigure
+from .learned import (
+                              geodesic_figure,
+                              latent_figure,
+                              latent_maps_figure,
+                              loss_figure,
+                              prediction_figure,
+                              seed_figure,
+                              wall_pairs_figure,
+)
+from .world import (
+                              action_figure,
+                              coverage_figure,
+                              draw_strip,
+                              room_figure,
+                              rooms_figure,
+                              show_figure,
+                              strip_figure,
+                              windows_figure,
+)
+
+__all__ = ["BookFigure", "draw_room", "room_figure", "rooms_figure", "top_down_array", "draw_strip",
+           "strip_figure", "show_figure", "coverage_figure", "action_figure", "windows_figure",
+           "prediction_figure", "latent_figure", "loss_figure", "latent_maps_figure", "geodesic_figure",
+           "wall_pairs_figure", "seed_figure", "COLUMN_WIDTH"]

@@ -1,0 +1,207 @@
+"""Pictures of the world and its data (matplotlib): observation strips, rooms, coverage,
+actions and windows (chapters "Embodiment", "Building the rooms", "Sensorimotor data").
+Shown through :mod:`src.figures`, which re-exports them."""
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.patches import Rectangle
+from matplotlib.ticker import MaxNLocator
+
+from ..learning.data import WINDOW, split_point, window_starts
+from ..world.actions import V_MAX, W_MAX
+from ..world.camera import render
+from ..world.rooms import Room, as_room
+from ..world.topdown import draw_room
+from ..world.trajectory import collect
+from .canvas import COLUMN_WIDTH, new_figure
+
+
+def room_figure(room, pose=None, trajectory=None, size: float = 3.2, axis_labels: bool = True,
+                label_invisible: bool = False):
+    """One room from above (chapter "Building the rooms"; see :func:`draw_room`)."""
+    fig = new_figure((size, size))
+    draw_room(fig.add_subplot(), room, pose=pose, trajectory=trajectory, axis_labels=axis_labels,
+              label_invisible=label_invisible)
+    return fig
+
+
+def draw_strip(ax, image, label: str | None = None):
+    """Draw one observation (3, R) as a colour strip on ``ax``, pixel 0 (the left of the view) on
+    the left (chapters "Embodiment", "Building the rooms"; used by :func:`prediction_figure`)."""
+    img = np.clip(np.asarray(image, dtype=float), 0, 1).transpose(1, 0)[None]  # (1, R, 3)
+    ax.imshow(np.repeat(img, 12, axis=0), aspect="auto", interpolation="nearest")
+    ax.set_yticks([])
+    ax.set_xticks([])
+    if label:
+        ax.set_ylabel(label, rotation=0, ha="right", va="center")
+    return ax
+
+
+def strip_figure(images, labels=None, width: float = COLUMN_WIDTH):
+    """Observation strips, one row per image (N, 3, R), with optional row ``labels`` (chapters
+    "Embodiment", "Building the rooms")."""
+    images = np.asarray(images)
+    fig = new_figure((width, 0.45 * len(images) + 0.2))
+    axes = fig.subplots(len(images), 1, squeeze=False)[:, 0]
+    for i, ax in enumerate(axes):
+        draw_strip(ax, images[i], None if labels is None else labels[i])
+    return fig
+
+
+def show_figure(room, pose=None, seed: int = 0, steps: int = 300):
+    """The figure behind ``python -m src show`` (the command line; no chapter): the room from
+    above with a short random trajectory and the agent, and the image it sees."""
+    room = as_room(room)
+    traj = collect(room, steps=steps, seed=seed)
+    pose = traj.poses[-1] if pose is None else pose
+    fig = new_figure((4.0, 4.8))
+    gs = fig.add_gridspec(2, 1, height_ratios=[6, 1])
+    draw_room(fig.add_subplot(gs[0]), room, pose=pose, trajectory=traj.poses)
+    draw_strip(fig.add_subplot(gs[1]), render(room, np.asarray(pose)[None])[0])
+    return fig
+
+
+
+# --- "Building the rooms" ----------------------------------------------------------------------
+
+def rooms_figure(rooms=("simple", "wall", "invisible_wall"), poses=None, size: float | None = None,
+                 label_invisible: bool = False):
+    """The rooms side by side from above (chapters "Building the rooms" and the introduction),
+    optionally each with the agent at ``poses[i]``. ``size``: inches per room, by default as
+    much as fits the text column (at most 2.9); ``label_invisible``: see :func:`draw_room`."""
+    rooms = [as_room(r) for r in rooms]
+    size = min(2.9, COLUMN_WIDTH / len(rooms)) if size is None else size
+    fig = new_figure((size * len(rooms), size + 0.35))
+    axes = fig.subplots(1, len(rooms), squeeze=False)[0]
+    for i, (ax, room) in enumerate(zip(axes, rooms)):
+        draw_room(ax, room, pose=None if poses is None else poses[i], label_invisible=label_invisible)
+        if i:
+            ax.set_ylabel("")  # one y label for the row
+    return fig
+
+
+# --- "Sensorimotor data" -----------------------------------------------------------------------
+
+def _poses_of(item):
+    return np.asarray(getattr(item, "poses", item), dtype=np.float64)
+
+
+def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size: float | None = None,
+                    label_invisible: bool = False):
+    """Where the agent spent its time (chapter "Sensorimotor data"): one 2-D histogram of (x, y)
+    per trajectory, side by side on a shared colour scale (percent of the steps per bin), with
+    the room's walls on top.
+
+    ``trajectories``: a :class:`~src.learning.data.Trajectory`, a poses array (T, >=2) or a list of them;
+    ``rooms``: the rooms (names or :class:`~src.world.rooms.Room`), by default each trajectory's
+    ``meta["room"]``; ``size``: inches per panel, by default as much as fits the text column
+    (at most 3); ``label_invisible``: a legend entry "invisible wall" under the panels of rooms
+    that have one (see :func:`~src.world.topdown.draw_room`; the dashes are outlined in white so that
+    they show on the map). Axes: x (px), y (px); the colour bar is labelled.
+    """
+    items = trajectories if isinstance(trajectories, (list, tuple)) else [trajectories]
+    if rooms is None:
+        rooms = [getattr(t, "meta", {}).get("room", "simple") for t in items]
+    elif isinstance(rooms, (str, Room)):
+        rooms = [rooms] * len(items)
+    rooms = [as_room(r) for r in rooms]
+    hists = []
+    for item, room in zip(items, rooms):
+        p = _poses_of(item)
+        h, _, _ = np.histogram2d(p[:, 0], p[:, 1], bins=bins, range=[[0, room.size], [0, room.size]])
+        hists.append(100.0 * h / max(len(p), 1))
+    vmax = max(h.max() for h in hists) or 1.0
+    n = len(items)
+    size = min(3.0, (COLUMN_WIDTH - 0.9) / n) if size is None else size
+    small = size < 2.4  # narrow panels: smaller text, so that titles and ticks do not collide
+    fig = new_figure((size * n + 0.9, size + 0.45))
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for i, (ax, h, room) in enumerate(zip(axes, hists, rooms)):
+        im = ax.imshow(h.T, origin="lower", extent=(0, room.size, 0, room.size), cmap="viridis",
+                       vmin=0, vmax=vmax, interpolation="nearest", zorder=0)
+        draw_room(ax, room, label_invisible=label_invisible)
+        if titles is not None:
+            ax.set_title(titles[i])
+        if i:
+            ax.set_ylabel("")  # one y label for the row
+        if small:
+            ax.title.set_fontsize(9)
+            ax.tick_params(labelsize=8)
+            ax.xaxis.label.set_fontsize(9)
+            ax.yaxis.label.set_fontsize(9)
+    cb = fig.colorbar(im, ax=list(axes), shrink=0.85, pad=0.02, aspect=25)
+    cb.set_label("% of steps per bin", fontsize=9 if small else 10)
+    if small:
+        cb.ax.tick_params(labelsize=8)
+    return fig
+
+
+def action_figure(actions, title: str | None = None):
+    """The action distribution (chapter "Sensorimotor data"): how many steps move and how many
+    turn, the forward distances v of the moves and the turning angles w of the turns.
+    ``actions``: (T, 2) as (v, w), or a :class:`~src.learning.data.Trajectory`."""
+    a = np.asarray(getattr(actions, "actions", actions), dtype=np.float64)
+    turn = a[:, 1] != 0
+    move = ~turn
+    fig = new_figure((COLUMN_WIDTH, 2.3))
+    ax0, ax1, ax2 = fig.subplots(1, 3, width_ratios=[0.62, 1, 1])
+    ax0.bar(["move", "turn"], [move.sum(), turn.sum()], color=["tab:blue", "tab:orange"])
+    ax0.set_ylabel("steps")
+    ax1.hist(a[move, 0], bins=20, range=(0, V_MAX), color="tab:blue")
+    ax1.set_xlabel("forward distance v (px)")
+    ax1.set_ylabel("moves")
+    ax2.hist(a[turn, 1], bins=20, range=(-W_MAX, W_MAX), color="tab:orange")
+    ax2.set_xlabel("turn w (rad)")
+    ax2.set_ylabel("turns")
+    for ax in (ax0, ax1, ax2):
+        ax.set_facecolor("white")
+        ax.tick_params(labelsize=8)
+        ax.xaxis.label.set_fontsize(9)
+        ax.yaxis.label.set_fontsize(9)
+        ax.yaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 2.5, 5, 10]))
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def windows_figure(steps: int = 10_000, n: int | None = None):
+    """The windows and the 2:1 time split (chapter "Sensorimotor data"). Top: the whole
+    trajectory, its first two thirds for training and the rest for validation. Bottom: a zoom
+    on the split, where each row is one window of n frames (inputs o_1..o_{n-1} light, target
+    o_n dark); windows that would straddle the split are not used.
+    """
+    n = WINDOW if n is None else n
+    train, val = window_starts(steps, n)
+    k = split_point(steps)
+    fig = new_figure((COLUMN_WIDTH, 4.3))
+    top, bottom = fig.subplots(2, 1, height_ratios=[1, 3.4])
+    top.barh(0, k, left=0, color="tab:blue", height=0.6)
+    top.barh(0, steps - k, left=k, color="tab:orange", height=0.6)
+    top.text(k / 2, 0, f"train: frames 0..{k - 1}\n{len(train)} windows", ha="center", va="center", color="white",
+             fontsize=8)
+    top.text((k + steps) / 2, 0, f"validation: {k}..{steps - 1}\n{len(val)} windows", ha="center", va="center",
+             color="white", fontsize=8)
+    top.set_xlim(0, steps)
+    top.set_yticks([])
+    top.tick_params(labelsize=8)
+    top.set_xlabel("time step", fontsize=9)
+    top.set_title(f"{steps} steps split 2:1 in time; windows of n = {n}", fontsize=10)
+
+    lo, hi = k - n - 8, k + n + 6
+    rows = [s for s in range(lo, hi) if s in set(train[-6:]) or s in set(val[:6])]
+    skipped = [s for s in range(k - n + 1, k)]
+    for r, s in enumerate(rows):
+        colour = "tab:blue" if s < k else "tab:orange"
+        for j in range(n):
+            bottom.add_patch(Rectangle((s + j, r), 0.9, 0.7, color=colour, alpha=1.0 if j == n - 1 else 0.35, lw=0))
+    bottom.axvline(k - 0.05, color="black", lw=1.2, ls="--")
+    bottom.text(k + 0.3, len(rows) + 0.2, "split", va="bottom", fontsize=9)
+    # in the empty corner above the training windows, left of the split
+    bottom.text(lo + 0.3, len(rows) - 0.3, f"{len(skipped)} windows would straddle\nthe split: not used",
+                va="top", ha="left", fontsize=9)
+    bottom.set_xlim(lo, hi)
+    bottom.set_ylim(-0.4, len(rows) + 1.2)
+    bottom.set_yticks(np.arange(len(rows)) + 0.35, [f"window at {s}" for s in rows], fontsize=8)
+    bottom.tick_params(axis="x", labelsize=8)
+    bottom.set_xlabel("frame (light: inputs $o_1..o_{n-1}$ with their actions; dark: target $o_n$)", fontsize=9)
+    return fig

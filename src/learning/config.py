@@ -1,0 +1,127 @@
+"""What defines a training run (:class:`TrainConfig`), and how a run is written or shown
+(:class:`RunOptions`); ``python -m src train`` takes both (:class:`TrainArgs`).
+
+Two runs with equal :meth:`TrainConfig.identity` give the same numbers on the CPU (same seed,
+same thread count); where a run is written, whether it shows a progress bar and which device
+it trains on are not part of it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+from ..errors import InputError
+from ..options import arg
+from ..world.policy import POLICIES
+from ..world.rooms import ROOM_NAMES
+from .data import CONDITIONS, EXTRA_INPUTS, WINDOW, window_starts
+from .model import TARGETS, ModelConfig
+
+WEIGHTINGS = ("uniform", "surprise", "bumps", "change", "moves")
+"""Per-window loss weights (``src.train``): ``surprise``, ``change`` and ``moves`` are
+label-free (they read the images and the agent's own commands), ``bumps`` is a privileged
+positive control."""
+PANORAMIC = 360.0
+"""A field of view of 360 degrees: one image fixes the position."""
+
+
+@dataclass
+class TrainConfig:
+    """Everything that defines the result of one training run."""
+
+    room: str = arg("simple", "room the data is collected in", choices=ROOM_NAMES)
+    actions: str = arg("real", "action condition: real, zero (no actions) or shuffled", choices=CONDITIONS)
+    seed: int = arg(0, "one seed for the data, the initial weights, the batch order and the shuffle")
+    steps: int = arg(10_000, "length of the random trajectory (paper: 10,000)")
+    policy: str = arg("random", "random (the paper's) or runs (persistent forward runs)", choices=POLICIES)
+    fog: float | None = arg(None, "distance shading of the camera, range in px, or none (paper: none)")
+    fov: float = arg(90.0, "the camera's field of view in degrees (paper: 90; 360 is panoramic, so that one image fixes the position)")
+    n: int = arg(WINDOW, "window length: n - 1 inputs and a target (paper: 15)")
+    state_dim: int = arg(3, "LSTM state size (paper: 3)")
+    code_dim: int = arg(3, "encoder code size (paper: 3)")
+    target: str = arg("next", "predict the next image (next) or the change o_n - o_{n-1} (delta)", choices=TARGETS)
+    weighting: str = arg("uniform", "per-window loss weights: uniform; surprise (proportional to the model's own error); change (label-free: divided by the change the window saw, |o_n - o_{n-1}|^2 / 768 + 0.001); moves (label-free: windows whose last command is a forward move weigh 10); or bumps (privileged control: windows whose last move the middle wall stopped weigh 20)", choices=WEIGHTINGS)
+    stop_input: bool = arg(False, "privileged ('told the answer'): one extra input per step, 1 where that step's move was stopped by the middle wall")
+    pose_input: bool = arg(False, "privileged: the true pose (x/200, y/200, cos theta, sin theta) of every input frame as extra input")
+    head: int = arg(0, "hidden units of a two-layer MLP between the LSTM state and the decoder (0: none)")
+    change_head: float = arg(0.0, "label-free: weight of an extra loss in which a head on the state predicts whether o_n differs from o_{n-1} (0: off)")
+    skip: bool = arg(False, "the decoder also sees o_{n-1} and predicts the change added to it (a skip connection)")
+    epochs: int = arg(40, "training epochs; the best validation epoch is kept")
+    batch_size: int = arg(128, "windows per batch")
+    run_length: int = arg(32, "consecutive windows per run (frames shared inside a run)")
+    lr: float = arg(3e-3, "Adam learning rate at the start")
+    lr_final: float = arg(3e-4, "learning rate at the last epoch (cosine decay)")
+    threads: int = arg(2, "torch CPU threads (results are identical for the same seed and thread count)")
+    examples: int = arg(6, "validation windows whose images are stored for the paper's Fig. 3")
+
+    def model_config(self) -> ModelConfig:
+        extra = EXTRA_INPUTS["stop"] * self.stop_input + EXTRA_INPUTS["pose"] * self.pose_input
+        return ModelConfig(code_dim=self.code_dim, state_dim=self.state_dim, target=self.target, extra_dim=extra,
+                           head=self.head, change_head=self.change_head > 0, skip=self.skip)
+
+    @property
+    def fov_rad(self) -> float:
+        return math.radians(self.fov)
+
+    @property
+    def privileged(self) -> bool:
+        """Does training read a simulator label no learner has (stop flags, poses, bump weights)?"""
+        return self.stop_input or self.pose_input or self.weighting == "bumps"
+
+    def identity(self) -> dict:
+        """The fields that define the result, as a dict (what two equal runs share)."""
+        return {f.name: getattr(self, f.name) for f in fields(TrainConfig)}
+
+    def validate(self) -> None:
+        if self.actions not in CONDITIONS:
+            raise InputError(f"unknown action condition {self.actions!r}; choose one of: {', '.join(CONDITIONS)}")
+        if self.room not in ROOM_NAMES:
+            raise InputError(f"unknown room {self.room!r}; choose one of: {', '.join(ROOM_NAMES)}")
+        if self.target not in TARGETS or self.weighting not in WEIGHTINGS:
+            raise InputError(f"target must be one of {TARGETS} and weighting one of {WEIGHTINGS}")
+        for name in ("epochs", "batch_size", "run_length", "threads", "state_dim", "code_dim", "steps"):
+            if getattr(self, name) < 1:
+                raise InputError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not (self.lr > 0 and self.lr_final > 0):
+            raise InputError("learning rates must be positive")
+        if not (0 < self.fov <= 360):
+            raise InputError(f"fov must be in (0, 360] degrees, got {self.fov}")
+        if self.head < 0 or self.change_head < 0:
+            raise InputError("head and change_head must be >= 0")
+        if self.skip and self.target != "next":
+            raise InputError("skip predicts the change added to o_{n-1}: use it with target 'next'")
+        window_starts(self.steps, self.n)  # n >= 2 and long enough for both splits
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TrainConfig":
+        """A config from a stored dict; keys it does not know are ignored, missing ones take
+        their defaults (so run folders written before an option existed still load)."""
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in d.items() if k in known})
+
+
+@dataclass
+class RunOptions:
+    """How a run is written and shown; none of it changes the result."""
+
+    device: str = arg("auto", "auto, cpu or cuda", choices=("auto", "cpu", "cuda"))
+    data: str = arg("", "train on this trajectory file (from `collect`) instead of collecting; it must match room, steps, seed, policy and fog")
+    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none")
+    overwrite: bool = arg(False, "replace an output folder that holds another run")
+    progress: bool = arg(False, "show a progress bar")
+
+
+@dataclass
+class TrainArgs(RunOptions, TrainConfig):
+    """Train one predictive model and save its run folder."""
+
+    progress: bool = arg(True, "show a progress bar")
+
+    def config(self) -> TrainConfig:
+        return TrainConfig(**{f.name: getattr(self, f.name) for f in fields(TrainConfig)})
+
+    def options(self) -> RunOptions:
+        return RunOptions(**{f.name: getattr(self, f.name) for f in fields(RunOptions)})
+
+
+__all__ = ["TrainConfig", "RunOptions", "TrainArgs", "WEIGHTINGS", "PANORAMIC", "asdict"]

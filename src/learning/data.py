@@ -1,0 +1,94 @@
+"""The windows the model learns from, the time split, the action conditions and the ladder's
+privileged extra inputs (chapter "Sensorimotor data").
+
+A window of n = 15 consecutive steps holds the inputs o_1 .. o_14 with the actions that
+followed each, and the target o_15. The trajectory is split 2:1 in time; actions enter the
+network scaled to [-1, 1] under one of three conditions (real, zero, shuffled).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from ..world.actions import V_MAX, W_MAX
+from ..world.moves import outcomes
+from ..world.rooms import SIZE
+
+WINDOW = 15
+"""Window length n (paper: n = 15): inputs o_1 .. o_14 with their actions, target o_15."""
+TRAIN_FRACTION = 2 / 3
+"""The trajectory is split 2:1 in time (paper): the first two thirds train, the rest validates."""
+CONDITIONS = ("real", "zero", "shuffled")
+"""Action conditions: as collected, all zero ("no actions"), or permuted in time."""
+
+
+def split_point(steps: int, train_fraction: float = TRAIN_FRACTION) -> int:
+    """Index of the first validation frame: frames [0, k) train, [k, T) validate."""
+    return int(round(steps * train_fraction))
+
+
+def window_starts(steps: int, n: int = WINDOW, train_fraction: float = TRAIN_FRACTION):
+    """First frames of the training and validation windows, ``(train, val)`` int arrays.
+
+    A window starting at s holds frames s .. s + n - 1. Training windows lie wholly in
+    [0, k), validation windows wholly in [k, T), so no validation window shares a frame
+    with a training window.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise InputError(f"window length n must be a whole number >= 2, got {n!r}")
+    k = split_point(steps, train_fraction)
+    train, val = np.arange(0, k - n + 1), np.arange(k, steps - n + 1)
+    if len(train) < 1 or len(val) < 1:
+        raise InputError(f"a trajectory of {steps} steps is too short for one window of n = {n} "
+                         f"in each split (it needs at least {int(np.ceil((n) / min(train_fraction, 1 - train_fraction)))} steps)")
+    return train, val
+
+
+def scale_actions(actions: np.ndarray) -> np.ndarray:
+    """Scale (v, w) to [-1, 1] for the network: (v / 10, w / (pi/2))."""
+    return (np.asarray(actions, dtype=np.float32) / np.array([V_MAX, W_MAX], dtype=np.float32)).astype(np.float32)
+
+
+def condition_actions(actions: np.ndarray, condition: str, seed: int = 0) -> np.ndarray:
+    """The actions the network sees under an action ``condition`` (before scaling).
+
+    - ``real``: as collected;
+    - ``zero``: every action is 0, so the network gets no motor information;
+    - ``shuffled``: the rows permuted in time by a permutation seeded with ``seed``, so the
+      actions keep their distribution but lose their link to what was seen.
+    """
+    if condition not in CONDITIONS:
+        raise InputError(f"unknown action condition {condition!r}; choose one of: {', '.join(CONDITIONS)}")
+    actions = np.asarray(actions, dtype=np.float32)
+    if condition == "real":
+        return actions.copy()
+    if condition == "zero":
+        return np.zeros_like(actions)
+    perm = np.random.default_rng(np.random.SeedSequence([seed, 0x5EED])).permutation(len(actions))
+    return actions[perm]
+
+
+EXTRA_INPUTS = {"stop": 1, "pose": 4}
+"""Privileged extra inputs per step (the ladder's first rungs; no label-free model has them),
+with their widths: ``stop`` is 1 where that step's move was a stop at the middle wall
+(:mod:`src.world.moves`), else 0 ("told the answer"); ``pose`` is (x / 200, y / 200, cos theta,
+sin theta) of the frame seen at that step."""
+
+
+def extra_inputs(traj, room, stop: bool = False, pose: bool = False) -> np.ndarray | None:
+    """The extra inputs (T, k) of ``traj`` for a model trained in ``room`` (None with none).
+
+    The stop flag of step t says whether action t (taken after frame t) was stopped by the
+    middle wall *of* ``room``: a model of ``simple``, whose room has no middle wall, gets 0
+    everywhere, also on a walk in ``invisible_wall``. The last step has no outcome: 0.
+    """
+    cols = []
+    if stop:
+        flag = np.zeros((len(traj), 1), np.float32)
+        steps = np.arange(len(traj) - 1)
+        flag[steps[outcomes(traj, steps, room)["stop_middle"]], 0] = 1.0
+        cols.append(flag)
+    if pose:
+        p = np.asarray(traj.poses, dtype=np.float64)
+        cols.append(np.column_stack([p[:, 0] / SIZE, p[:, 1] / SIZE, np.cos(p[:, 2]), np.sin(p[:, 2])]).astype(np.float32))
+    return np.concatenate(cols, axis=1) if cols else None

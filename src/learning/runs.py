@@ -1,0 +1,162 @@
+"""Run folders: what a training run writes, and reading it back (every experiment).
+
+A run folder holds ``config.json`` (the :class:`~src.learning.config.TrainConfig` under ``"train"``,
+the run options, the model config and the package version), ``model.pt`` (the best
+validation weights, a state_dict), ``history.json`` (per-epoch losses and reference
+losses) and ``latents.npz`` (z and pose of every validation window, per-window errors, a
+few example images). It is written into a temporary sibling folder that is renamed onto
+its place only when complete, so an interrupted run leaves nothing half-written.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ..errors import InputError, check_folder_writable, write_json
+from ..version import __version__
+from .config import RunOptions, TrainConfig
+from .model import ModelConfig, PredictiveModel
+
+RUN_FILES = ("config.json", "model.pt", "history.json", "latents.npz")
+
+
+@dataclass
+class Run:
+    """What :func:`src.learning.train.train` returns: the model (best validation weights), its config,
+    the per-epoch history and the latent states of every validation window."""
+
+    config: TrainConfig
+    model: PredictiveModel
+    history: dict
+    latents: dict | None
+    out: Path | None = None
+
+
+def run_name(room: str, actions: str, seed: int) -> str:
+    """The folder name of an experiment's run: ``{room}-{actions}-{seed}``."""
+    return f"{room}-{actions}-{seed}"
+
+
+def stored_identity(folder) -> dict | None:
+    """The identity of the run stored in ``folder`` (None if it holds no readable config)."""
+    try:
+        d = json.loads((Path(folder) / "config.json").read_text())["train"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return TrainConfig.from_dict(d).identity()
+
+
+def check_out(out, config: TrainConfig, overwrite: bool = False) -> None:
+    """Refuse early to overwrite a folder holding another run (unless ``overwrite``)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out} exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        if not (out / "config.json").is_file():
+            raise InputError(f"{out} exists and is not a run folder; choose another --out or pass --overwrite")
+        what = "the same run" if stored_identity(out) == config.identity() else "another run"
+        raise InputError(f"{out} already holds {what}; choose another --out or pass --overwrite")
+    check_folder_writable(out.parent)
+
+
+def save_run(run: Run, out, overwrite: bool = False, options: RunOptions | None = None) -> Path:
+    """Write a run folder atomically (see the module docstring)."""
+    out = Path(out)
+    check_out(out, run.config, overwrite)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent if str(out.parent) else "."))
+    try:
+        cfg = {"train": asdict(run.config), "options": asdict(options or RunOptions(out=str(out))),
+               "model": run.config.model_config().to_dict(), "version": __version__}
+        write_json(tmp / "config.json", cfg)
+        torch.save(run.model.state_dict(), tmp / "model.pt")
+        write_json(tmp / "history.json", run.history)
+        np.savez_compressed(tmp / "latents.npz", **run.latents)
+        if out.exists():
+            trash = out.with_name(f".{out.name}.old")
+            shutil.rmtree(trash, ignore_errors=True)
+            os.replace(out, trash)
+            os.replace(tmp, out)
+            shutil.rmtree(trash, ignore_errors=True)
+        else:
+            os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    run.out = out
+    return out
+
+
+def load_config(folder) -> TrainConfig:
+    """The :class:`TrainConfig` stored in a run folder."""
+    path = Path(folder) / "config.json"
+    try:
+        d = json.loads(path.read_text())["train"]
+    except FileNotFoundError:
+        raise InputError(f"{folder} is not a run folder (no config.json)") from None
+    except (OSError, ValueError, KeyError, TypeError):
+        raise InputError(f"{path} is corrupt") from None
+    return TrainConfig.from_dict(d)
+
+
+def load_model(path, model_config: ModelConfig | None = None) -> PredictiveModel:
+    """Load a ``model.pt`` state_dict (``weights_only=True``) into a model of ``model_config``."""
+    model = PredictiveModel(model_config or ModelConfig())
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except FileNotFoundError:
+        raise InputError(f"no model file at {path}") from None
+    except Exception as err:  # torch raises many kinds for a damaged file
+        raise InputError(f"{path} is corrupt or not a model file ({type(err).__name__})") from None
+    if not isinstance(state, dict):
+        raise InputError(f"{path} does not hold a state_dict")
+    try:
+        model.load_state_dict(state)
+    except RuntimeError:
+        raise InputError(f"{path} does not match the model config (different layer sizes?)") from None
+    model.eval()
+    return model
+
+
+def load_run(folder) -> Run:
+    """Read a run folder written by :func:`src.learning.train.train` back into a :class:`Run`.
+
+    A folder shipped without its ``latents.npz`` (the investigation keeps only the weights,
+    the config and the history of each run) loads with ``latents=None``;
+    :func:`src.learning.train.validation_latents` makes them again from the weights."""
+    folder = Path(folder)
+    config = load_config(folder)
+    model = load_model(folder / "model.pt", config.model_config())
+    try:
+        history = json.loads((folder / "history.json").read_text())
+        latents = None
+        if (folder / "latents.npz").is_file():
+            with np.load(folder / "latents.npz") as z:
+                latents = {k: z[k] for k in z.files}
+    except FileNotFoundError as err:
+        raise InputError(f"{folder} is an incomplete run folder ({Path(err.filename).name} missing)") from None
+    except (OSError, ValueError, EOFError) as err:
+        raise InputError(f"{folder} holds a corrupt file ({type(err).__name__})") from None
+    return Run(config, model, history, latents, folder)
+
+
+def find_run(config: TrainConfig, folders) -> Run | None:
+    """The first of ``folders`` that holds a whole run of ``config`` (equal identity), or None."""
+    for folder in folders:
+        if stored_identity(folder) != config.identity():
+            continue
+        try:
+            return load_run(folder)
+        except InputError:
+            continue
+    return None
+
+
+__all__ = ["Run", "RUN_FILES", "run_name", "save_run", "check_out", "load_config", "load_model", "load_run", "find_run",
+           "stored_identity"]

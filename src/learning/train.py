@@ -1,0 +1,229 @@
+"""Training the predictive model (book chapter "The predictive model and training").
+
+Data. Windows of n = 15 consecutive steps: inputs (o_1 .. o_14) with the actions
+a_1 .. a_14 that followed each, target o_15 (``src.learning.data.window_starts``). The trajectory is
+split 2:1 in time, so no validation window shares a frame with a training window. Actions
+enter the network scaled to [-1, 1] (v / 10, w / (pi/2)) under one of three conditions:
+``real``, ``zero`` or ``shuffled`` (``src.learning.data.condition_actions``), applied to training and
+validation alike. Each batch is made of runs of consecutive windows, and each of its frames
+is encoded once (``src.learning.step``). Runs are shuffled every epoch; the frames inside a run stay
+in order.
+
+Seeding. One seed sets the data (``collect(room, steps, seed)``), the weights
+(``torch.manual_seed``), the order of the runs and the ``shuffled`` permutation. The same
+seed and thread count on the CPU give identical losses.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import time
+
+import numpy as np
+import torch
+
+from ..errors import InputError
+from ..world.moves import outcomes
+from ..world.trajectory import Trajectory, collect
+from .config import RunOptions, TrainArgs, TrainConfig
+from .data import extra_inputs, window_starts
+from .model import PredictiveModel
+from .runs import Run, check_out, save_run
+from .step import evaluate, make_batches, reference_losses, tensors, window_loss
+
+CHANGE_FLOOR = 1e-3
+"""With ``weighting="change"`` a window's loss is divided by (its observed change
+|o_n - o_{n-1}|^2 / 768 + CHANGE_FLOOR): a window whose image did not change weighs about
+50 times a typical forward move. Label-free: o_n is what the agent sees next."""
+CHANGED = 1e-5
+"""With ``change_head``, the head's target is 1 where |o_n - o_{n-1}|^2 / 768 > CHANGED."""
+MOVE_WEIGHT = 10.0
+"""With ``weighting="moves"`` a window whose last command is a forward move weighs this much
+more than one ending in a turn. Label-free: the agent knows what it commanded. At the
+paper's setting turns carry about four fifths of the loss; with this weight, moves do."""
+BUMP_WEIGHT = 20.0
+"""Loss weight of a training window whose last move the middle wall stopped, with
+``weighting="bumps"``. That weighting reads the simulator's label of blocked moves, which no
+learner has: it is a *privileged positive control* ("The invisible wall under the
+microscope"), never a method."""
+
+
+def pick_device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cuda" and not torch.cuda.is_available():
+        raise InputError("--device cuda asked for, but torch sees no CUDA device")
+    return torch.device(name)
+
+
+def lr_factor(config: TrainConfig, epoch: int) -> float:
+    """The learning rate of ``epoch`` (0-based) as a fraction of ``config.lr``: a cosine decay
+    from 1 at the first epoch to f = lr_final / lr at the last (E = epochs),
+
+        factor(e) = f + (1 - f) (1 + cos(pi min(e, E - 1) / (E - 1))) / 2.
+    """
+    floor, last = config.lr_final / config.lr, max(1, config.epochs - 1)
+    return floor + (1 - floor) * 0.5 * (1 + math.cos(math.pi * min(epoch, last) / last))
+
+
+def collect_for(config: TrainConfig) -> Trajectory:
+    """The trajectory ``config`` trains on: its room, steps, seed, policy, fog and camera."""
+    return collect(config.room, config.steps, config.seed, config.policy, config.fog, fov=config.fov_rad)
+
+
+def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu"):
+    """Observations and per-step inputs of ``traj`` as a model of ``config`` sees them (actions
+    under its condition, then its extra inputs, stop flags as its own room labels them)."""
+    extras = extra_inputs(traj, config.room, stop=config.stop_input, pose=config.pose_input)
+    return tensors(traj, config.actions, config.seed, device, extras)
+
+
+def load_matching(config: TrainConfig, path) -> Trajectory:
+    """Load the trajectory file ``path`` and check that it is the one ``config`` describes."""
+    traj = Trajectory.load(path, room=config.room)
+    want = dict(steps=config.steps, seed=config.seed, policy=config.policy, fog=config.fog)
+    bad = [f"{k} {traj.meta.get(k)!r} (expected {v!r})" for k, v in want.items() if traj.meta.get(k) != v]
+    if not math.isclose(traj.meta.get("fov", config.fov_rad), config.fov_rad):
+        bad.append(f"fov {traj.meta.get('fov')!r} (expected {config.fov_rad!r})")
+    if bad:
+        raise InputError(f"{path} does not match the run: " + ", ".join(bad))
+    return traj
+
+
+def bump_windows(traj: Trajectory, room, starts, n: int) -> np.ndarray:
+    """1.0 for each window of ``starts`` whose last move is a stop at the middle wall, else 0.0
+    (``src.world.moves``; the privileged label behind ``weighting="bumps"``)."""
+    return outcomes(traj, np.asarray(starts) + n - 2, room)["stop_middle"].astype(np.float32)
+
+
+def train(config: TrainConfig, trajectory: Trajectory | None = None, options: RunOptions | None = None) -> Run:
+    """Train one model (see the module docstring) and return a :class:`~src.learning.runs.Run`.
+
+    The trajectory is collected from ``config`` (room, steps, seed, policy, fog) unless given
+    (or named by ``options.data``). If ``options.out`` is set, the run folder is written
+    atomically (:func:`src.learning.runs.save_run`).
+    """
+    options = options or RunOptions()
+    config.validate()
+    if options.out:
+        check_out(options.out, config, options.overwrite)
+    torch.set_num_threads(config.threads)
+    device = pick_device(options.device)
+    if trajectory is None and options.data:
+        trajectory = load_matching(config, options.data)
+    traj = trajectory if trajectory is not None else collect_for(config)
+    n = config.n
+    train_starts, val_starts = window_starts(len(traj), n)
+    obs, act = inputs_for(config, traj, device)
+
+    torch.manual_seed(config.seed)
+    model = PredictiveModel(config.model_config()).to(device)
+    opt = torch.optim.Adam(model.parameters(), lr=config.lr)
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda e: lr_factor(config, e))
+    rng = np.random.default_rng(np.random.SeedSequence([config.seed, 1]))
+    history = {"train": [], "val": [], "lr": [], "epoch_seconds": [],
+               "reference": reference_losses(traj.observations, train_starts, val_starts, n)}
+    best, best_state, best_epoch = math.inf, None, -1
+    if config.weighting == "change" or config.change_head > 0:  # label-free: what the agent saw
+        change = ((obs[1:] - obs[:-1]) ** 2).mean(dim=(1, 2))  # (T - 1,): |o_t+1 - o_t|^2 / 768
+    weight = None  # a fixed loss weight per window start (bumps, moves, change), computed once
+    if config.weighting == "bumps":  # privileged: the simulator's blocked-move labels
+        bump = np.zeros(int(train_starts.max()) + 1, dtype=np.float32)
+        bump[train_starts] = bump_windows(traj, config.room, train_starts, n)
+        history["bump_windows"] = int(bump.sum())
+        weight = torch.as_tensor(1.0 + (BUMP_WEIGHT - 1.0) * bump, device=device)
+    elif config.weighting == "moves":  # label-free: the agent's own last command
+        last = np.arange(int(train_starts.max()) + 1) + n - 2
+        weight = torch.as_tensor(np.where(traj.actions[last, 0] > 0, MOVE_WEIGHT, 1.0), device=device)
+    elif config.weighting == "change":
+        weight = 1.0 / (change[n - 2:] + CHANGE_FLOOR)  # indexed by window start
+    bar = range(config.epochs)
+    if options.progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(bar, desc=f"{config.room}/{config.actions}/seed {config.seed}", unit="epoch")
+    t_start = time.perf_counter()
+    for epoch in bar:
+        t0 = time.perf_counter()
+        total, count = 0.0, 0
+        for starts in make_batches(train_starts, config.run_length, config.batch_size, rng):
+            per, z, _ = window_loss(model, obs, act, starts, n, config.target, reduce=False)
+            if config.weighting == "surprise":
+                w = per.detach()
+                loss = (w / w.mean() * per).mean()
+            elif weight is not None:
+                w = weight[torch.as_tensor(starts, device=per.device)]
+                loss = (w * per).sum() / w.sum()
+            else:
+                loss = per.mean()
+            if config.change_head > 0:
+                changed = (change[torch.as_tensor(starts + n - 2, device=per.device)] > CHANGED).float()
+                logit = model.change(z)[:, 0]
+                loss = loss + config.change_head * torch.nn.functional.binary_cross_entropy_with_logits(logit, changed)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            total += per.detach().sum().item()
+            count += len(starts)
+        history["lr"].append(opt.param_groups[0]["lr"])
+        sched.step()
+        val, _, _, _ = evaluate(model, obs, act, val_starts, n, config.target)
+        history["train"].append(total / count)
+        history["val"].append(val)
+        history["epoch_seconds"].append(time.perf_counter() - t0)
+        if val < best:
+            best, best_epoch = val, epoch
+            best_state = copy.deepcopy(model.state_dict())
+            history["seconds_to_best"] = time.perf_counter() - t_start
+        if options.progress:
+            bar.set_postfix(train=f"{total / count:.4f}", val=f"{val:.4f}", best=f"{best:.4f}")
+    model.load_state_dict(best_state)
+    history.update(best_val=best, best_epoch=best_epoch, seconds=time.perf_counter() - t_start,
+                   n_parameters=model.n_parameters(), train_windows=len(train_starts), val_windows=len(val_starts))
+    latents = _latents(model, obs, act, traj, val_starts, config)
+    run = Run(config, model, history, latents)
+    if options.out:
+        save_run(run, options.out, overwrite=options.overwrite, options=options)
+    return run
+
+
+def _latents(model, obs, act, traj, val_starts, config) -> dict:
+    """z and pose of every validation window, per-window errors, and a few example images."""
+    n = config.n
+    _, per, z, pred = evaluate(model, obs, act, val_starts, n, config.target)
+    pick = np.linspace(0, len(val_starts) - 1, min(config.examples, len(val_starts))).round().astype(int)
+    s = val_starts[pick]
+    recent = np.stack([traj.observations[s + n - 3 + j] for j in range(3)], axis=1)  # (K, 3 frames, 3, R)
+    return {"z": z.astype(np.float32), "poses": traj.poses[val_starts + n - 1].astype(np.float32),
+            "starts": val_starts.astype(np.int64), "error": per.astype(np.float32),
+            "pred": pred[torch.as_tensor(pick)].cpu().numpy().astype(np.float32),
+            "target": traj.observations[s + n - 1].astype(np.float32), "recent": recent.astype(np.float32),
+            "example_starts": s.astype(np.int64)}
+
+
+def validation_latents(run: Run) -> dict:
+    """The latents of a run's validation windows: the stored ones, or, for a run folder shipped
+    without its ``latents.npz``, made again from its weights (the same arrays :func:`train`
+    stores)."""
+    if run.latents is not None:
+        return run.latents
+    config = run.config
+    traj = collect_for(config)
+    obs, act = inputs_for(config, traj)
+    return _latents(run.model, obs, act, traj, window_starts(len(traj), config.n)[1], config)
+
+
+def cli_train(args: TrainArgs) -> None:
+    options = args.options()
+    config = args.config()
+    if not options.out:
+        options.out = f"runs/{config.room}-{config.actions}-{config.seed}"
+    run = train(config, options=options)
+    h = run.history
+    print(f"best validation MSE {h['best_val']:.4f} at epoch {h['best_epoch'] + 1} "
+          f"(mean image {h['reference']['mean_image']:.4f}, copy o_14 {h['reference']['copy_last']:.4f}); "
+          f"{h['seconds']:.0f} s; wrote {run.out}")
+
+
+__all__ = ["train", "TrainConfig", "RunOptions", "BUMP_WEIGHT", "CHANGE_FLOOR", "CHANGED", "MOVE_WEIGHT", "collect_for", "inputs_for",
+           "lr_factor", "validation_latents", "pick_device", "load_matching", "bump_windows",
+           "cli_train"]

@@ -1,0 +1,9 @@
+"""The world: rooms, the 1-D camera, the agent's body and its policies, and what a walk records.
+
+Bottom to top: ``actions`` (the (v, w) action space), ``rooms`` (the three rooms as wall
+segments), ``camera`` (ray casting, rendering), ``physics`` (the pymunk body, :class:`World`),
+``policy`` (the random move-or-turn walk), ``trajectory`` (``collect``, ``walk``, files),
+``moves`` (what happened to each move: the one definition of a *stop*), ``topdown`` (the room
+from above), ``env`` and ``registration`` (the Gymnasium environment). Nothing here knows
+about learning.
+"""
