@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from src.experiments.cluster import parse_scheduler
 from src.errors import InputError
-from src.learning.runs import RUN_FILES, load_run
+from src.experiments.cluster import parse_scheduler
 from src.experiments.sweep import SweepArgs, sweep
+from src.learning.runs import RUN_FILES, load_run
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -13,8 +13,8 @@ import pytest
 
 import src
 from src import figures as F
-from src.figures import learned as FL
 from src.figures import interactive as I
+from src.figures import learned as FL
 
 ROOT = Path(__file__).resolve().parents[1]
 

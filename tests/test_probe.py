@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import src
-from src.world.moves import middle_walls
 from src.measures.probe import commanded_poses, match_occupancy, motion_fraction, occupancy, probe_groups, signal_counts
+from src.world.moves import middle_walls
 from src.world.trajectory import walk
 
 # A hand-made walk in invisible_wall: push east into the hidden wall's southern piece,
@@ -158,10 +158,10 @@ def test_step_kinds_name_turns_free_moves_slides_and_stops():
 def test_counts_read_the_walk_a_model_trains_on():
     """The investigation's counts at L steps are those of the training walk of L steps (not the
     first L steps of a longer walk, which is another walk)."""
-    from src.learning.config import TrainConfig
     from src.experiments.investigate import InvestigateArgs, counts
-    from src.world.moves import outcomes
+    from src.learning.config import TrainConfig
     from src.learning.train import collect_for
+    from src.world.moves import outcomes
 
     rows = counts(InvestigateArgs(seeds=1, first_seed=2, smoke=True))
     row = next(r for r in rows if r["policy"] == "random" and r["steps"] == 1000)

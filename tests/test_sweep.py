@@ -1,6 +1,7 @@
 """The reproduction sweep and the investigation: resuming, summaries, and the shipped results."""
 import json
 import math
+import re
 import shutil
 import subprocess
 import sys
@@ -10,9 +11,9 @@ import numpy as np
 import pytest
 
 from src.errors import InputError
-from src.measures.stats import interval
 from src.experiments.sweep import SweepArgs, cli_reproduce, load_rows, sweep
 from src.experiments.tables import merge_rows, read_csv, write_csv
+from src.measures.stats import interval
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "results"
@@ -150,11 +151,11 @@ def test_shipped_results_match_the_code(tmp_path):
 
     import torch
 
-    from src.learning.inference import encode
-    from src.measures.metrics import all_metrics
-    from src.learning.runs import load_run
     from src.experiments.sweep import run_config
+    from src.learning.inference import encode
+    from src.learning.runs import load_run
     from src.learning.train import lr_factor, train
+    from src.measures.metrics import all_metrics
     from src.world.trajectory import collect
 
     folder = SHIPPED / "runs" / "invisible_wall-real-0"
@@ -178,6 +179,16 @@ def test_shipped_results_match_the_code(tmp_path):
     row = all_metrics(z, poses, config.room, seed=config.seed)
     for key, value in row.items():
         assert value == pytest.approx(shipped[key], abs=1e-3, nan_ok=True), key
+
+
+def test_no_shipped_file_names_a_machine_path():
+    """Shipped JSON and CSV files hold paths relative to the repository (a run folder's config names
+    no folder at all), never the absolute path of the machine that made them."""
+    absolute = re.compile(r'(?:^|[",\s])(?:/(?:work|root|home|tmp|Users|mnt|opt)/|[A-Za-z]:\\)')
+    files = [p for ext in ("*.json", "*.csv", "*.md") for p in SHIPPED.rglob(ext)]
+    assert len(files) > 100
+    named = [str(p) for p in files if absolute.search(p.read_text())]
+    assert not named, named[:5]
 
 
 @pytest.mark.skipif(not (SHIPPED / "invisible" / "probe.csv").is_file(), reason="no shipped investigation")

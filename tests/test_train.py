@@ -9,12 +9,12 @@ import pytest
 import torch
 
 import src
+from src.experiments.settings import LADDER
 from src.learning.config import RunOptions, TrainConfig
 from src.learning.data import condition_actions, window_starts
 from src.learning.inference import encode
 from src.learning.model import ModelConfig, PredictiveModel
 from src.learning.runs import load_model, load_run
-from src.experiments.settings import LADDER
 from src.learning.step import make_batches, tensors, window_index, window_loss
 from src.learning.train import train
 
@@ -124,6 +124,7 @@ def test_save_load_gives_identical_z(tmp_path, traj):
     assert lat["pred"].shape == lat["target"].shape == (6, 3, 256) and lat["recent"].shape == (6, 3, 3, 256)
     cfg = json.loads((tmp_path / "run" / "config.json").read_text())
     assert cfg["train"]["seed"] == 0 and cfg["model"]["state_dim"] == 3
+    assert "out" not in cfg["options"] and str(tmp_path) not in json.dumps(cfg), "a run folder names no machine's path"
     # a folder shipped with its weights only: the latents are made again from them
     (tmp_path / "run" / "latents.npz").unlink()
     light = load_run(tmp_path / "run")
@@ -243,3 +244,15 @@ def test_every_rung_trains_on_a_tiny_budget(rung, tmp_path):
     np.testing.assert_allclose(p, predict(run.model, traj, [100, 200], extras=extras), atol=1e-6)
     p0 = predict(back.model, traj, [100, 200], extras=extras, stop_last=True)
     assert p.shape == p0.shape == (2, 3, 256)
+
+
+def test_a_training_run_builds_its_room_once(monkeypatch):
+    """The room's name becomes a Room once, where the run starts; every step after gets the Room
+    (collecting, the told-the-answer flags, the bump weights)."""
+    from src.world import rooms
+
+    built = []
+    real = rooms.make_room
+    monkeypatch.setattr(rooms, "make_room", lambda name: built.append(name) or real(name))
+    train(tiny(epochs=1, stop_input=True, weighting="bumps"))
+    assert built == ["invisible_wall"]

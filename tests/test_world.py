@@ -10,10 +10,10 @@ from gymnasium.utils.env_checker import check_env
 
 import src
 from src.world.camera import cast, cast_pymunk
-from src.world.rooms import PASSAGE, WALL_X
-from src.world.trajectory import Trajectory
 from src.world.physics import RADIUS, World
 from src.world.policy import random_actions
+from src.world.rooms import PASSAGE, WALL_X
+from src.world.trajectory import Trajectory
 
 ROOMS = src.ROOM_NAMES
 

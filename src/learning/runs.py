@@ -1,7 +1,7 @@
 """Run folders: what a training run writes, and reading it back (every experiment).
 
 A run folder holds ``config.json`` (the :class:`~src.learning.config.TrainConfig` under ``"train"``,
-the run options, the model config and the package version), ``model.pt`` (the best
+the run options but the folder's own path, the model config and the package version), ``model.pt`` (the best
 validation weights, a state_dict), ``history.json`` (per-epoch losses and reference
 losses) and ``latents.npz`` (z and pose of every validation window, per-window errors, a
 few example images). It is written into a temporary sibling folder that is renamed onto
@@ -72,7 +72,9 @@ def save_run(run: Run, out, overwrite: bool = False, options: RunOptions | None 
     check_out(out, run.config, overwrite)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent if str(out.parent) else "."))
     try:
-        cfg = {"train": asdict(run.config), "options": asdict(options or RunOptions(out=str(out))),
+        # the folder is where config.json lies: recording its path would name this machine's folders
+        shown = {k: v for k, v in asdict(options or RunOptions()).items() if k != "out"}
+        cfg = {"train": asdict(run.config), "options": shown,
                "model": run.config.model_config().to_dict(), "version": __version__}
         write_json(tmp / "config.json", cfg)
         torch.save(run.model.state_dict(), tmp / "model.pt")

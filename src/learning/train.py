@@ -29,6 +29,7 @@ from .config import RunOptions, TrainArgs, TrainConfig
 from .data import extra_inputs, window_starts
 from .model import PredictiveModel
 from .runs import Run, check_out, save_run
+from ..world.rooms import Room, as_room
 from .step import evaluate, make_batches, reference_losses, tensors, window_loss
 
 CHANGE_FLOOR = 1e-3
@@ -66,15 +67,18 @@ def lr_factor(config: TrainConfig, epoch: int) -> float:
     return floor + (1 - floor) * 0.5 * (1 + math.cos(math.pi * min(epoch, last) / last))
 
 
-def collect_for(config: TrainConfig) -> Trajectory:
-    """The trajectory ``config`` trains on: its room, steps, seed, policy, fog and camera."""
-    return collect(config.room, config.steps, config.seed, config.policy, config.fog, fov=config.fov_rad)
+def collect_for(config: TrainConfig, room: Room | None = None) -> Trajectory:
+    """The trajectory ``config`` trains on: its room, steps, seed, policy, fog and camera.
+    ``room``: the config's room already built (``as_room(config.room)``), so it is built once."""
+    return collect(config.room if room is None else room, config.steps, config.seed, config.policy, config.fog,
+                   fov=config.fov_rad)
 
 
-def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu"):
+def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu", room: Room | None = None):
     """Observations and per-step inputs of ``traj`` as a model of ``config`` sees them (actions
-    under its condition, then its extra inputs, stop flags as its own room labels them)."""
-    extras = extra_inputs(traj, config.room, stop=config.stop_input, pose=config.pose_input)
+    under its condition, then its extra inputs, stop flags as its own room labels them).
+    ``room``: the config's room already built, as in :func:`collect_for`."""
+    extras = extra_inputs(traj, config.room if room is None else room, stop=config.stop_input, pose=config.pose_input)
     return tensors(traj, config.actions, config.seed, device, extras)
 
 
@@ -111,10 +115,11 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     device = pick_device(options.device)
     if trajectory is None and options.data:
         trajectory = load_matching(config, options.data)
-    traj = trajectory if trajectory is not None else collect_for(config)
+    room = as_room(config.room)   # the one conversion of the room's name: every step below gets the Room
+    traj = trajectory if trajectory is not None else collect_for(config, room)
     n = config.n
     train_starts, val_starts = window_starts(len(traj), n)
-    obs, act = inputs_for(config, traj, device)
+    obs, act = inputs_for(config, traj, device, room)
 
     torch.manual_seed(config.seed)
     model = PredictiveModel(config.model_config()).to(device)
@@ -129,7 +134,7 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     weight = None  # a fixed loss weight per window start (bumps, moves, change), computed once
     if config.weighting == "bumps":  # privileged: the simulator's blocked-move labels
         bump = np.zeros(int(train_starts.max()) + 1, dtype=np.float32)
-        bump[train_starts] = bump_windows(traj, config.room, train_starts, n)
+        bump[train_starts] = bump_windows(traj, room, train_starts, n)
         history["bump_windows"] = int(bump.sum())
         weight = torch.as_tensor(1.0 + (BUMP_WEIGHT - 1.0) * bump, device=device)
     elif config.weighting == "moves":  # label-free: the agent's own last command
