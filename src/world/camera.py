@@ -23,7 +23,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from .rooms import Room
+from .rooms import Room, with_texture
+from .texture import paint
 
 FOV = np.pi / 2
 """Field of view in radians (paper: pi/2)."""
@@ -85,16 +86,27 @@ def cast(room: Room, poses, fov: float = FOV, resolution: int = RESOLUTION, visi
     return dist, wall
 
 
-def render(room: Room, poses, fog: float | None = None, fov: float = FOV, resolution: int = RESOLUTION) -> np.ndarray:
+def render(room: Room, poses, fog: float | None = None, fov: float = FOV, resolution: int = RESOLUTION,
+           texture=None) -> np.ndarray:
     """First-person images of ``room`` from ``poses`` (N, 3) as float32 (N, 3, 256) in [0, 1].
 
     ``fog``: None (default) for flat colours, or a range in px for Flatland's shading.
+    ``texture``: None (default) paints the walls as ``room.texture`` says (flat in the paper's
+    rooms); a stripe width in px (0: flat) repaints them (:mod:`src.world.texture`).
     """
     if fog is not None and not (np.isfinite(fog) and fog > 0):
         raise InputError(f"fog must be a positive range in px or None, got {fog!r}")
+    if texture is not None:
+        room = with_texture(room, texture)
     dist, wall = cast(room, poses, fov, resolution)
-    palette = np.vstack([room.colors(), np.zeros((1, 3))])  # index -1 -> black
-    img = palette[wall]  # (N, R, 3)
+    if room.texture > 0:  # the hit points, for the stripes' positions along the walls
+        p = check_poses(poses)
+        phi = ray_angles(p[:, 2], fov, resolution)  # (N, R)
+        with np.errstate(invalid="ignore"):
+            hx, hy = p[:, 0:1] + dist * np.cos(phi), p[:, 1:2] + dist * np.sin(phi)
+        img = paint(room, wall, hx, hy)  # (N, R, 3)
+    else:
+        img = paint(room, wall, None, None)  # (N, R, 3): flat colours
     if fog is not None:
         img = img * np.clip(1.0 - dist / fog, 0.0, 1.0)[..., None]
     return np.ascontiguousarray(img.transpose(0, 2, 1), dtype=np.float32)  # (N, 3, R)

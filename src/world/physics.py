@@ -12,6 +12,12 @@ A wall stops or deflects the agent (frictionless sliding); the *recorded* action
 commanded one. A move whose progress along the heading falls short of v by more than
 0.001 px is *blocked*, and :meth:`World.step` names the wall that blocked it.
 
+**Sticky walls** (``sticky=True``, an embodiment option of issue 17): a move sweeps the circle
+along the heading (one pymunk ``segment_query_first`` with the agent's radius) and ends
+:data:`CONTACT_GAP` px before the first wall it would touch, or after v px if it touches none.
+It never slides: the displacement is always along the heading, and a push against a wall the
+agent already touches changes neither its pose nor its image.
+
 ``src.world.trajectory.collect`` and ``src.world.env.FlatlandEnv`` step the same :class:`World`: one physics.
 """
 from __future__ import annotations
@@ -31,18 +37,69 @@ SUBSTEP = 2.5
 """Largest distance (px) the physics advances the agent in one sub-step."""
 BLOCK_TOL = 1e-3
 """A move is blocked when its progress along the heading falls short of v by more than this (px)."""
+CONTACT_GAP = 1e-6
+"""With sticky walls, a blocked move ends this far (px) short of touching the wall."""
+
+
+def sweep_contact(p, d, radius: float, segments: np.ndarray) -> tuple[float, int]:
+    """The first distance t >= 0 at which a circle of ``radius`` whose centre moves from ``p``
+    along the unit vector ``d`` touches one of ``segments`` (W, 2, 2), and that segment's
+    index; ``(inf, -1)`` if it never does. 0 if it already overlaps one.
+
+    The centre touches segment [a, b] when it enters the capsule of points within ``radius``
+    of it: the disks of radius r around a and b, where with q = p - a
+
+        t = -<q, d> - sqrt(<q, d>^2 - |q|^2 + r^2),
+
+    and the band of half-width r along it, entered through the side line h = +-r where
+    h(t) = <q, n> + t <d, n> (n the unit normal) at a point whose position along the wall,
+    u(t) = <q + t d, e> / |e|, lies in [0, |e|]. The earliest valid t of all walls wins.
+    (Exact in float64; pymunk's swept segment query misses grazing contacts at the ends.)
+    """
+    px, py = float(p[0]), float(p[1])
+    dx, dy = float(d[0]), float(d[1])
+    best, which = math.inf, -1
+    r2 = radius * radius
+    for i, ((ax, ay), (bx, by)) in enumerate(np.asarray(segments, dtype=np.float64).tolist()):
+        ex, ey = bx - ax, by - ay
+        length = math.hypot(ex, ey)
+        ux, uy = ex / length, ey / length  # along the wall
+        nx, ny = -uy, ux  # its normal
+        qx, qy = px - ax, py - ay
+        along, h = qx * ux + qy * uy, qx * nx + qy * ny
+        if (0.0 <= along <= length and abs(h) < radius) or qx * qx + qy * qy < r2 \
+                or (px - bx) ** 2 + (py - by) ** 2 < r2:
+            return 0.0, i  # already overlapping
+        hits = []
+        for cx, cy in ((ax, ay), (bx, by)):  # the end disks
+            mx, my = px - cx, py - cy
+            b = mx * dx + my * dy
+            disc = b * b - (mx * mx + my * my - r2)
+            if disc >= 0.0 and -b - math.sqrt(disc) >= 0.0:
+                hits.append(-b - math.sqrt(disc))
+        dn = dx * nx + dy * ny
+        if dn != 0.0:
+            side = radius if h > 0 else -radius  # the side line the centre is on
+            t = (side - h) / dn
+            if t >= 0.0 and 0.0 <= along + t * (dx * ux + dy * uy) <= length:
+                hits.append(t)
+        if hits and min(hits) < best:
+            best, which = min(hits), i
+    return best, which
 
 
 class World:
     """The pymunk world of one room with one circular agent.
 
     ``step(v, w)`` applies one action and returns the index (into ``room.walls``) of the
-    wall that blocked a move, or -1.
+    wall that blocked a move, or -1. ``sticky``: walls stop a move where the body touches them
+    and never let it slide (see the module docstring).
     """
 
-    def __init__(self, room, radius: float = RADIUS):
+    def __init__(self, room, radius: float = RADIUS, sticky: bool = False):
         self.room = as_room(room)
         self.radius = float(radius)
+        self.sticky = bool(sticky)
         self.space = pymunk.Space()
         # Stiff contacts: an overlap is corrected almost fully within one sub-step, and the
         # allowed overlap ("slop") is 0.01 px, so the agent never sinks into a wall.
@@ -101,6 +158,8 @@ class World:
             return -1
         cx, cy = math.cos(self.theta), math.sin(self.theta)
         x0, y0 = self.body.position
+        if self.sticky:
+            return self._stick(v, cx, cy)
         n = max(1, math.ceil(v / SUBSTEP))
         self.body.velocity = (v * cx, v * cy)  # px per step; the step lasts 1 time unit
         for _ in range(n):
@@ -117,5 +176,24 @@ class World:
             return -1
         return self._wall_index[min(hit, key=lambda h: h.distance).shape]
 
+    def contact_distance(self, v: float) -> tuple[float, int]:
+        """How far (px) the body can move along its heading before it touches a wall, looking
+        ``v`` px ahead: ``(distance, wall index)``, or ``(inf, -1)`` if it touches none
+        (:func:`sweep_contact` over every wall, visible or not)."""
+        x0, y0 = self.body.position
+        d = (math.cos(self.theta), math.sin(self.theta))
+        t, wall = sweep_contact((x0, y0), d, self.radius, self.room.segments())
+        return (t, wall) if t <= v else (math.inf, -1)
 
-__all__ = ["World", "RADIUS", "SUBSTEP", "BLOCK_TOL"]
+    def _stick(self, v: float, cx: float, cy: float) -> int:
+        """A sticky move: travel min(v, contact - CONTACT_GAP) >= 0 px along the heading."""
+        contact, wall = self.contact_distance(v)
+        travel = min(v, max(0.0, contact - CONTACT_GAP))
+        x0, y0 = self.body.position
+        self.body.position = (x0 + travel * cx, y0 + travel * cy)
+        self.body.velocity = (0.0, 0.0)
+        self.space.reindex_shapes_for_body(self.body)
+        return wall if travel < v - BLOCK_TOL else -1
+
+
+__all__ = ["World", "RADIUS", "SUBSTEP", "BLOCK_TOL", "CONTACT_GAP"]

@@ -14,10 +14,15 @@ and a ``visible`` flag: the camera ignores invisible walls, the physics does not
 Choices the paper leaves open (ours): the passage is 40 px wide (eight agent radii;
 the agent, radius 5, passes comfortably), walls are zero-thickness segments, and the
 palette below.
+
+*Textured walls* (issue 17, off in the paper's rooms): a room's ``texture`` is a stripe width
+in px; every visible wall is then painted in stripes of two shades of its colour, fixed by
+the position along the wall (:mod:`src.world.texture`). :func:`with_texture` repaints a room;
+its geometry, and so its physics, stay the same.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -51,6 +56,8 @@ PALETTE8 = (
 PALETTE_SEED = 2024
 
 ROOM_NAMES = ("simple", "wall", "invisible_wall")
+DEFAULT_STRIPE = 8.0
+"""Stripe width (px) of ``texture=True``."""
 
 
 @dataclass(frozen=True)
@@ -71,6 +78,8 @@ class Room:
     name: str
     size: float
     walls: tuple[Wall, ...] = field(default_factory=tuple)
+    texture: float = 0.0
+    """stripe width (px) of the walls' paint; 0: flat colours (the paper's)"""
 
     @property
     def visible_walls(self) -> tuple[Wall, ...]:
@@ -123,10 +132,36 @@ def as_room(room) -> Room:
     raise InputError(f"room must be a Room or one of {', '.join(ROOM_NAMES)}, got {type(room).__name__}")
 
 
-def make_room(name: str) -> Room:
-    """Build one of the rooms in :data:`ROOM_NAMES` (chapter "Building the rooms")."""
+def stripe_width(texture) -> float:
+    """A texture option as a stripe width in px: False, None or 0 -> 0 (flat colours), True ->
+    :data:`DEFAULT_STRIPE`, a number >= 1 -> itself."""
+    if texture is None or texture is False:
+        return 0.0
+    if texture is True:
+        return DEFAULT_STRIPE
+    try:
+        width = float(texture)
+    except (TypeError, ValueError):
+        raise InputError(f"texture must be a stripe width in px (>= 1), 0 or a bool, got {texture!r}") from None
+    if width != 0.0 and not (np.isfinite(width) and width >= 1.0):
+        raise InputError(f"texture must be 0 (flat colours) or a stripe width of at least 1 px, got {texture!r}")
+    return width
+
+
+def with_texture(room, texture) -> Room:
+    """``room`` (a Room or a name) with its walls painted in stripes ``texture`` px wide
+    (:func:`stripe_width`; 0: flat colours). The walls, so the physics, do not change."""
+    room = as_room(room)
+    return replace(room, texture=stripe_width(texture))
+
+
+def make_room(name: str, texture=0.0) -> Room:
+    """Build one of the rooms in :data:`ROOM_NAMES` (chapter "Building the rooms"), its walls
+    painted in stripes ``texture`` px wide if given (:func:`with_texture`)."""
     if name not in ROOM_NAMES:
         raise InputError(f"unknown room {name!r}; choose one of: {', '.join(ROOM_NAMES)}")
+    if stripe_width(texture):
+        return with_texture(make_room(name), texture)
     if name == "simple":
         return Room(name, SIZE, tuple(_outer_simple()))
     if name == "invisible_wall":

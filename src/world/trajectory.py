@@ -26,15 +26,18 @@ from .actions import V_MAX, W_MAX
 from .camera import FOV, RESOLUTION, render
 from .physics import RADIUS, SUBSTEP, World
 from .policy import P_MOVE, random_actions
-from .rooms import as_room
+from .rooms import as_room, with_texture
 
 ARRAYS = ("observations", "actions", "poses", "blocked_by")
 
 
-def world_settings(radius: float, fog: float | None, fov: float = FOV) -> dict:
-    """The settings that change what a trajectory looks like, for its metadata."""
+def world_settings(radius: float, fog: float | None, fov: float = FOV, sticky: bool = False,
+                   texture: float = 0.0) -> dict:
+    """The settings that change what a trajectory looks like, for its metadata (``sticky``
+    walls and the walls' ``texture``, a stripe width in px, are issue 17's embodiment options)."""
     return dict(radius=float(radius), fog=fog, fov=float(fov), resolution=RESOLUTION, p_move=P_MOVE,
-                v_max=V_MAX, w_max=W_MAX, substep=SUBSTEP, version=__version__)
+                v_max=V_MAX, w_max=W_MAX, substep=SUBSTEP, version=__version__, sticky=bool(sticky),
+                texture=float(texture))
 
 
 @dataclass
@@ -98,7 +101,8 @@ class Trajectory:
 
 
 def collect(room, steps: int = 10_000, seed: int = 0, policy: str = "random", fog: float | None = None,
-            radius: float = RADIUS, progress: bool = False, fov: float = FOV):
+            radius: float = RADIUS, progress: bool = False, fov: float = FOV, sticky: bool = False,
+            texture=None):
     """Let the random agent wander ``steps`` steps; return a :class:`Trajectory`.
 
     ``observations[t]`` is seen at ``poses[t]``; ``actions[t]`` is taken after seeing it
@@ -106,27 +110,32 @@ def collect(room, steps: int = 10_000, seed: int = 0, policy: str = "random", fo
     (-1: free, or a turn). The seed fixes the start pose and every action; two rooms with
     the same geometry (``wall`` and ``invisible_wall``) give identical trajectories.
     ``fov``: the camera's field of view in radians (paper: pi/2; 2 pi is panoramic).
+    ``sticky``: walls stop a move where the body touches them, with no slide
+    (:class:`~src.world.physics.World`); ``texture``: None keeps the room's paint, a stripe
+    width in px (0: flat) repaints its walls (:mod:`src.world.texture`). Neither changes the
+    actions drawn, so a walk with and without them shares its seed's commands.
     """
-    room = as_room(room)
+    room = as_room(room) if texture is None else with_texture(room, texture)
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
         raise InputError(f"steps must be a whole number >= 1, got {steps!r}")
     start_rng, action_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
     actions = random_actions(int(steps), action_rng, policy)
     start = World(room, radius).random_pose(start_rng)
     return walk(room, start, actions, fog=fog, radius=radius, progress=progress,
-                meta=dict(seed=int(seed), policy=policy), fov=fov)
+                meta=dict(seed=int(seed), policy=policy), fov=fov, sticky=sticky)
 
 
 def walk(room, start, actions, fog: float | None = None, radius: float = RADIUS, progress: bool = False,
-         meta: dict | None = None, fov: float = FOV):
+         meta: dict | None = None, fov: float = FOV, sticky: bool = False, texture=None):
     """Step the world from pose ``start`` through the given ``actions`` (T, 2) (v, w) with
     the unused entry 0; return the :class:`Trajectory` of T steps. This is what
-    :func:`collect` does with random actions; use it for hand-made walks."""
-    room = as_room(room)
+    :func:`collect` does with random actions; use it for hand-made walks. ``sticky`` and
+    ``texture`` as in :func:`collect`."""
+    room = as_room(room) if texture is None else with_texture(room, texture)
     actions = np.asarray(actions, dtype=np.float32)
     if actions.ndim != 2 or actions.shape[1] != 2 or len(actions) < 1 or not np.all(np.isfinite(actions)):
         raise InputError(f"actions must be a finite (T, 2) array with T >= 1, got shape {actions.shape}")
-    world = World(room, radius)
+    world = World(room, radius, sticky=sticky)
     world.place(start)
     steps = len(actions)
     poses = np.empty((steps, 3))
@@ -142,7 +151,7 @@ def walk(room, start, actions, fog: float | None = None, radius: float = RADIUS,
     obs = render(room, poses, fog=fog, fov=fov)
     info = dict(room=room.name, seed=None, steps=steps, policy="hand-made")
     info.update(meta or {})
-    info.update(world_settings(radius, fog, fov))
+    info.update(world_settings(radius, fog, fov, sticky, room.texture))
     return Trajectory(obs, actions, poses.astype(np.float32), blocked, info)
 
 
