@@ -87,3 +87,29 @@ def test_warp_options_are_checked_and_paint_stays_the_default():
             PredictiveModel(ModelConfig(**bad))
     with pytest.raises(InputError, match="warp decoder"):
         paint.warp_parts(torch.zeros(1, 3), torch.zeros(1, 3, 256))
+
+
+def test_warp_figure_shows_the_models_field_for_a_turn_a_move_and_a_stop():
+    from src.figures.canvas import COLUMN_WIDTH
+    from src.figures.warp import CASES, warp_cases, warp_figure
+    from src.learning.config import TrainConfig
+    from src.learning.step import evaluate, tensors
+    from src.world.moves import kinds
+    from src.world.trajectory import collect
+
+    traj = collect("invisible_wall", 1500, 0)
+    cases = warp_cases(traj)
+    assert list(cases) == list(CASES)
+    assert [kinds(traj, [s + 13])[0] for s in cases.values()] == ["turn", "free", "stop"]
+    model = warp_model()
+    fig = warp_figure(model, traj, TrainConfig(state_dim=8))
+    assert fig.get_size_inches()[0] <= COLUMN_WIDTH
+    s = np.array(list(cases.values()))
+    obs, act = tensors(traj)
+    _, _, z, _ = evaluate(model, obs, act, s, 15)
+    with torch.no_grad():
+        field = model.warp_parts(torch.as_tensor(z), obs[torch.as_tensor(s + 13)])[0].numpy()
+    lines = [ax.lines[-1].get_ydata() for ax in fig.axes if ax.lines]
+    assert len(lines) == 3 and all(np.allclose(y, f) for y, f in zip(lines, field))
+    with pytest.raises(InputError, match="warp decoder"):
+        warp_figure(PredictiveModel(ModelConfig()), traj, TrainConfig())

@@ -4,7 +4,9 @@ Each function's docstring names the chapter that uses it.
 
 ``canvas`` (:class:`BookFigure`: white, shows itself as a PNG in a notebook; saving), ``world``
 (pictures of the world and its data), ``learned`` (pictures of what a model learned),
-``interactive`` (plotly figures), ``display`` (tables and verdict boxes for the chapters).
+``interactive`` (plotly figures), ``display`` (tables and verdict boxes for the chapters),
+``warp`` (the warp decoder's field; it loads torch, so it is imported as ``src.figures.warp``
+and not re-exported here).
 Default sizes keep every figure within the book's text column
 (:data:`~src.figures.canvas.COLUMN_WIDTH`: about 676 px once saved), so that it is shown at
 full size and its text reads.
