@@ -42,8 +42,8 @@ html:
 
 sphinx:
   # plotly.js is served once, offline, as _static/plotly.min.js copied from the installed
-  # plotly package (see book/_ext/offline_assets.py and src/interactive.py). Chapters show
-  # plotly figures with src.interactive.show(fig); a bare fig.show() emits only a MIME type
+  # plotly package (see book/_ext/offline_assets.py and src/figures/interactive.py). Chapters show
+  # plotly figures with src.figures.interactive.show(fig); a bare fig.show() emits only a MIME type
   # the book drops, and the build then warns (and fails with -W): that is on purpose.
   # The same extension serves MathJax from the django-static-mathjax package when it is
   # installed (else Sphinx's CDN default stays, and formulas need the internet).
@@ -63,4 +63,4 @@ sphinx:
     bibtex_default_style: author_year     # the bibliography: alpha's formatting, author-year labels
     html_show_copyright: true
     nb_execution_show_tb: true   # a failing cell prints its traceback in the build log
-    nb_render_markdown_format: myst   # a cell's Markdown output is MyST: src.display.Box renders as an admonition
+    nb_render_markdown_format: myst   # a cell's Markdown output is MyST: src.figures.display.Box renders as an admonition
