@@ -66,7 +66,9 @@ def test_commanded_pose_goes_through_invisible_but_stops_at_visible(hand):
     p = commanded_poses(hand, [1], "invisible_wall")[0]
     assert p[0] == pytest.approx(hand.poses[1, 0] + 10.0, abs=1e-4)  # through the hidden wall
     q = commanded_poses(hand, [len(MOVES) - 1], "invisible_wall")[0]
-    assert q[0] == pytest.approx(200.0 - 0.5, abs=1e-4)  # cut before the visible east wall
+    assert q[0] == pytest.approx(200.0 - 5.0, abs=0.02)  # cut one body radius (and the 0.01 px contact slop) before the visible east wall
+    stopped = commanded_poses(hand, [len(MOVES) - 2], "invisible_wall")[0]
+    assert hand.poses[-1, 0] == pytest.approx(stopped[0], abs=0.05), "where the body really stopped against it"
 
 
 def test_motion_fraction_on_synthetic_predictions():

@@ -242,8 +242,37 @@ def test_every_rung_trains_on_a_tiny_budget(rung, tmp_path):
     extras = extra_inputs(traj, cfg.room, cfg.stop_input, cfg.pose_input)
     p = predict(back.model, traj, [100, 200], extras=extras)
     np.testing.assert_allclose(p, predict(run.model, traj, [100, 200], extras=extras), atol=1e-6)
-    p0 = predict(back.model, traj, [100, 200], extras=extras, stop_last=True)
-    assert p.shape == p0.shape == (2, 3, 256)
+    assert p.shape == (2, 3, 256)
+
+
+@pytest.mark.parametrize("stop_input, pose_input", [(False, False), (True, False), (False, True), (True, True)])
+def test_the_v0_twin_changes_exactly_the_rule_s_inputs(stop_input, pose_input):
+    """The v = 0 twin of the blur-free reading: the inputs the model gets, by value. Only the last
+    step changes: its v is 0 and, for a told model, its stop flag is 0 (a move of length 0 is not
+    stopped); w, every earlier step, and the pose inputs stay as they were."""
+    from src.learning.data import extra_inputs, twin_columns
+    from src.learning.step import tensors, window_loss
+
+    cfg = tiny(stop_input=stop_input, pose_input=pose_input, state_dim=4)
+    traj = src.collect("invisible_wall", 600, 0)
+    model = PredictiveModel(cfg.model_config())
+    obs, act = tensors(traj, "real", 0, extras=extra_inputs(traj, "invisible_wall", stop_input, pose_input))
+    seen = []
+    model.state = lambda codes, inputs: seen.append(inputs.clone()) or torch.zeros(len(inputs), 4)
+    starts = np.arange(0, 400, 7)
+    if stop_input:   # and every window whose last move the wall stopped (flag 1 in its last step)
+        starts = np.union1d(starts, np.flatnonzero(act[13:, 2].numpy() == 1))
+    window_loss(model, obs, act, starts, 15)
+    window_loss(model, obs, act, starts, 15, twin=twin_columns(stop_input))
+    real, twin = seen
+    expected = real.clone()
+    expected[:, -1, 0] = 0.0
+    if stop_input:
+        expected[:, -1, 2] = 0.0
+    torch.testing.assert_close(twin, expected, rtol=0, atol=0)
+    assert (real[:, -1, 0] != 0).any(), "some windows end in a move, so the twin differs"
+    if stop_input:
+        assert (real[:, -1, 2] == 1).sum() >= 3, "windows that end in a stop: the flag must go to 0"
 
 
 def test_a_training_run_builds_its_room_once(monkeypatch):
@@ -256,3 +285,22 @@ def test_a_training_run_builds_its_room_once(monkeypatch):
     monkeypatch.setattr(rooms, "make_room", lambda name: built.append(name) or real(name))
     train(tiny(epochs=1, stop_input=True, weighting="bumps"))
     assert built == ["invisible_wall"]
+
+
+def test_early_stopping_stops_when_no_epoch_improves_enough(traj):
+    """With patience p the run stops once p epochs in a row failed to improve the best validation
+    loss by more than min_delta (relative); best_epoch counts from 1 and names the kept weights."""
+    greedy = train(tiny(epochs=4, patience=2, min_delta=0.9), traj).history   # nothing beats 10 % of the first
+    assert greedy["epochs_run"] == 3 and len(greedy["val"]) == 3 and greedy["stopped"] == "patience"
+    full = train(tiny(epochs=4), traj).history
+    assert full["epochs_run"] == 4 and full["stopped"] == "epochs" and full["patience"] == 0
+    for h in (greedy, full):
+        assert h["best_epoch"] == int(np.argmin(h["val"])) + 1 and h["best_val"] == min(h["val"])
+    assert greedy["val"] == full["val"][:3], "early stopping changes when the run ends, not its epochs"
+
+
+def test_bad_patience_is_refused():
+    with pytest.raises(src.InputError, match="patience"):
+        tiny(patience=-1).validate()
+    with pytest.raises(src.InputError, match="min_delta"):
+        tiny(patience=3, min_delta=1.5).validate()

@@ -65,17 +65,13 @@ def probe_rows(gap_real, gap_ctrl=0.0, seeds=SEEDS, setting="s"):
     return rows
 
 
-def test_knows_wall_and_the_words_of_the_verdict():
+def test_knows_wall_by_the_motion_fraction():
     ok, d = V.knows_wall(probe_rows(-0.2), "s")
     assert ok is True and len(d) == 5
     assert V.knows_wall(probe_rows(0.0), "s")[0] is False
-    specific = [max(V.action_specific(probe_rows(-0.2), "s", "shuffled")) < 0]
-    assert V.wall_verdict(True, specific) == "KNOWS THE WALL"
+    assert max(V.action_specific(probe_rows(-0.2), "s", "shuffled")) < 0
     same = V.action_specific(probe_rows(-0.2, -0.2), "s", "shuffled")
     assert same == pytest.approx([0.0] * 5)
-    assert V.wall_verdict(True, [False]) == "lower than the simple model's, but not through the actions (see the controls)"
-    assert V.wall_verdict(False, []) == "does not know the wall"
-    assert V.wall_verdict(None, []) == "unclear (too few seeds)"
 
 
 def test_wall_specific_removes_each_models_level_of_motion():
@@ -104,7 +100,8 @@ def blur_free_rows(setting="r", seeds=range(3), knows=True, free=0.6):
             rows.append(dict(setting=setting, room=room, actions="real", seed=s, cf_free=free, cf_middle=mid,
                              cf_outer=0.05, perfect_free=1.0, perfect_middle=0.3, perfect_outer=0.04, motion_middle=0.5,
                              motion_free=0.55, motion_outer=0.2, pred_mse_free=0.004, copy_mse_free=0.006,
-                             r2_x_knn=0.9, r2_y_knn=0.9, best_val=0.03, copy_last=0.15))
+                             r2_x_knn=0.9, r2_y_knn=0.9, best_val=0.03, copy_last=0.15, motion_used_free=900,
+                             motion_used_middle=60, motion_used_outer=150))
     return rows
 
 
@@ -114,14 +111,66 @@ def test_the_blur_free_verdicts():
     k = V.knows_wall_cf(blur_free_rows(), "r")
     assert k["ok"] is True and k["iw"] == pytest.approx([0.3 + 0.01 * s / 0.6 for s in range(3)])
     assert V.knows_wall_cf(blur_free_rows(knows=False), "r")["ok"] is False
-    assert V.rung_passes(blur_free_rows(), "r") is True
-    assert V.rung_passes(blur_free_rows(free=0.1), "r") is False               # the precondition first
-    assert V.rung_passes(blur_free_rows(knows=False), "r") is False
+    assert V.rung_passes(blur_free_rows(), "r") == V.PASSES
+    assert V.rung_passes(blur_free_rows(free=0.1), "r") == V.NO_PRECONDITION   # the precondition first
+    assert V.rung_passes(blur_free_rows(knows=False), "r") == V.FAILS
+    assert V.rung_passes(blur_free_rows(), "other") is None                    # not run
     p = V.prize(blur_free_rows(), "r", label_free=True)
-    assert p["passes"] is True and p["ok"] is None                            # no controls run yet
+    assert p["passes"] == V.PASSES and p["ok"] is None and p["verdict"] == V.UNCLEAR   # no controls run yet
     controls = [dict(r, actions=c, cf_middle=0.0, cf_free=0.0) for c in ("shuffled", "zero") for r in blur_free_rows()]
     assert V.prize(blur_free_rows() + controls, "r", label_free=True)["ok"] is True
     assert V.prize(blur_free_rows() + controls, "r", label_free=False)["ok"] is False   # privileged: never the prize
+
+
+def test_the_precondition_is_on_both_twins():
+    """A rung whose simple twin predicts no move cannot be judged, even if its invisible_wall
+    model does: the rule compares the two."""
+    rows = blur_free_rows()
+    for r in rows:
+        if r["room"] == "simple":
+            r["cf_free"], r["cf_middle"] = 0.1, 0.1
+    t = V.wall_test(rows, "r")
+    assert t["precondition"]["twins"]["invisible_wall"]["ok"] is True
+    assert t["precondition"]["twins"]["simple"]["ok"] is False and t["verdict"] == V.NO_PRECONDITION
+
+
+def test_seeds_without_a_ratio_are_named_and_too_few_cannot_be_judged():
+    rows = blur_free_rows(seeds=range(4), free=0.9)
+    for r in rows:
+        if r["seed"] == 1 and r["room"] == "simple":
+            r["cf_free"] = -0.01            # no ratio for this seed: dropped, and named
+    t = V.wall_test(rows, "r")
+    assert t["dropped"] == {"invisible_wall": [], "simple": [1]} and t["rule"]["seeds"] == [0, 2, 3]
+    assert t["verdict"] == V.PASSES
+    few = [r for r in rows if r["seed"] != 3]
+    assert V.wall_test(few, "r")["verdict"] == "cannot be judged: 2 seeds" == V.too_few_seeds(2)
+    assert V.too_few_seeds(1) == "cannot be judged: 1 seed"
+
+
+def test_a_rule_at_its_edges():
+    """The interval straddling 0 fails the rule (it passes only below 0); controls that hold back
+    as much as the real actions deny the prize; mixed controls deny it too."""
+    rows = blur_free_rows(seeds=range(3), knows=False)
+    for r in rows:   # invisible_wall ratios scattered around halfway: mean below, interval across 0
+        if r["room"] == "invisible_wall":
+            r["cf_middle"] = r["cf_free"] * (0.65 + [-0.5, 0.3, 0.1][r["seed"]])
+    k = V.knows_wall_cf(rows, "r")
+    assert sum(k["d"]) / 3 < 0 and max(k["d"]) > 0 and V.wall_test(rows, "r")["verdict"] == V.FAILS
+    holding = [dict(r, actions=c) for c in ("shuffled", "zero") for r in blur_free_rows()]   # the controls hold back too
+    assert V.prize(blur_free_rows() + holding, "r", label_free=True)["verdict"] == V.FAILS
+    mixed = ([dict(r, actions="shuffled") for r in blur_free_rows()]
+             + [dict(r, actions="zero", cf_middle=0.0, cf_free=0.0) for r in blur_free_rows()])
+    p = V.prize(blur_free_rows() + mixed, "r", label_free=True)
+    assert p["specific"] == {"shuffled": False, "zero": True} and p["verdict"] == V.FAILS
+
+
+def test_a_run_still_improving_is_flagged():
+    assert V.still_improving(dict(best_epoch=40, epochs_run=40, stopped="epochs"))
+    assert not V.still_improving(dict(best_epoch=37, epochs_run=40, stopped="epochs"))
+    assert not V.still_improving(dict(best_epoch=52, epochs_run=52, stopped="patience"))
+    rows = [dict(setting="s", room="simple", actions="real", seed=0, best_epoch=14, epochs_run=14),
+            dict(setting="s", room="simple", actions="real", seed=1, best_epoch=12, epochs_run=14)]
+    assert [r["seed"] for r in V.improving_runs(rows, "s")] == [0]
 
 
 def test_the_chapters_tables_say_what_the_verdicts_say():
@@ -129,10 +178,11 @@ def test_the_chapters_tables_say_what_the_verdicts_say():
 
     rows = blur_free_rows("told") + blur_free_rows("30k-16d", free=0.05, knows=False)
     ladder = {r["rung"]: r for r in ladder_rows(rows)}
-    assert ladder["told"]["verdict"] == "passes" and ladder["told"]["labels"] == "privileged"
-    assert ladder["30k-16d"]["verdict"] == "fails: under half a move"
-    assert ladder["told"]["holds back at the wall?"] == "yes" and ladder["30k-16d"]["holds back at the wall?"] == "no"
+    assert ladder["told"]["verdict"] == V.PASSES and ladder["told"]["labels"] == "privileged"
+    assert ladder["30k-16d"]["verdict"] == V.NO_PRECONDITION and ladder["30k-16d"]["labels"] == "label-free"
+    assert ladder["told"]["seeds used"] == "0, 1, 2" and ladder["told"]["seeds dropped"] == "none"
     assert [r["windows"] for r in readings(rows, "told")] == ["free moves", "stops at the invisible wall",
                                                                "stops at a visible wall"]
     assert error_against_copying(rows, ["told"])[0]["model / copying"] == "0.7 [0.7, 0.7]"
-    assert overview(blur_free_rows("10k-3d"))[0]["knows the wall?"] == "yes"
+    assert overview(blur_free_rows("10k-3d"))[0]["verdict"] == V.PASSES
+    assert overview(blur_free_rows("10k-3d", knows=False))[0]["verdict"] == V.FAILS

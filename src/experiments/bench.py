@@ -115,7 +115,7 @@ def bench_train(room: str = "wall", repeats: int = 2, threads: int = 2, full: bo
         h = run.history
         out.update(full_seconds=h["seconds"], seconds_to_best=h["seconds_to_best"], best_epoch=h["best_epoch"])
         print(f"one full run ({cfg.epochs} epochs): {h['seconds']:.1f} s, best validation at epoch "
-              f"{h['best_epoch'] + 1} after {h['seconds_to_best']:.1f} s   (target <= 60)")
+              f"{h['best_epoch']} after {h['seconds_to_best']:.1f} s   (target <= 60)")
     return out
 
 

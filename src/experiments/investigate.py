@@ -31,7 +31,6 @@ Resumable: each run is a folder with its ``probe.json``; a finished run is skipp
 from __future__ import annotations
 
 import contextlib
-import functools
 import json
 import time
 from dataclasses import asdict, dataclass, replace
@@ -41,28 +40,32 @@ import numpy as np
 
 from ..errors import InputError, write_json, write_text
 from ..learning.config import RunOptions, TrainConfig
-from ..learning.data import CONDITIONS, window_starts
+from ..learning.data import CONDITIONS
 from ..learning.runs import find_run, run_name, save_run
-from ..learning.train import collect_for, train, validation_latents
+from ..learning.train import collect_for, train
 from ..measures.metrics import all_metrics
-from ..measures.probe import GROUPS, READINGS, behavioural_test, loss_shares, match_occupancy, occupancy, signal_counts
+from ..measures.probe import loss_shares, match_occupancy, occupancy, signal_counts
 from ..measures.stats import select
 from ..options import arg
-from ..world.camera import FOV
 from ..world.trajectory import collect
 from .cluster import connect, parse_scheduler
 from .investigate_figures import draw
+from .investigate_measure import measure, probe_trajectory, upgrade
 from .investigate_report import summary_markdown
 from .runner import run_many
-from .settings import COUNT_LENGTHS, LADDER, POSITIVE, PRIORITY, PROBE_SEED, PROBE_STEPS, SCALE, SETTINGS, VARIANTS
+from .settings import ATTRIBUTION, COUNT_LENGTHS, LADDER, POSITIVE, PRIORITY, PROBE_STEPS, SCALE, SETTINGS, VARIANTS
 from .tables import merge_rows, read_csv, write_csv
 
-PARTS = ("counts", "scale", "variants", "coverage", "ladder", "shares")
-SHARE_SETTINGS = ("10k-3d",)
-"""Where the loss lies is measured on the paper's setting (the invisible_wall models)."""
-PROBE_VERSION = 2
+PARTS = ("counts", "scale", "variants", "coverage", "ladder", "attribution", "shares")
+SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit")
+"""Where the loss lies is measured on the paper's setting and on every rung the chapters argue
+from (the invisible_wall models)."""
+PROBE_VERSION = 3
 """Version of what ``probe.json`` holds: 2 adds the counterfactual reading and the perfect
-predictor's. A run measured by an older version is measured again from its weights."""
+predictor's; 3 the history fields, the visible-wall group read with the full move stopped one
+body radius from the wall, a told run's twin with the stop flag off (and ``cf_flag`` beside it),
+and a run of another policy read on its own policy's probe walk. A version-2 row is upgraded
+from the run's weights (:func:`upgrade`); an older one is measured again."""
 PROBE_KEY = ("setting", "room", "actions", "seed")
 COUNT_KEY = ("policy", "seed", "steps")
 
@@ -104,8 +107,10 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
                 for room in ("invisible_wall", "simple"):
                     for c in ("real", "shuffled", "zero"):
                         out.append((label, dict(o), room, c, s))
-        if "ladder" in a.parts:
-            for label, o in LADDER.items():
+        for part, group in (("ladder", LADDER), ("attribution", ATTRIBUTION)):
+            if part not in a.parts:
+                continue
+            for label, o in group.items():
                 for room in ("invisible_wall", "simple"):
                     for c in a.conditions or ["real"]:
                         out.append((label, dict(o), room, c, s))
@@ -117,12 +122,6 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
             raise InputError(f"unknown setting(s) {', '.join(sorted(unknown))}; choose from {', '.join(SETTINGS)}")
         out = [t for t in out if t[0] in a.settings]
     return out
-
-
-@functools.lru_cache(maxsize=4)
-def probe_trajectory(seed: int, steps: int = PROBE_STEPS, fog: float | None = None, fov: float = FOV):
-    """The held-out probe walk (random policy), rendered with the camera the model was trained on."""
-    return collect("invisible_wall", steps, PROBE_SEED + seed, fog=fog, fov=fov)
 
 
 def run_config(a: InvestigateArgs, overrides, room, actions, seed) -> TrainConfig:
@@ -138,59 +137,24 @@ def run_folder(a: InvestigateArgs, label, config: TrainConfig) -> Path:
     return Path(a.out) / "runs" / label / run_name(config.room, config.actions, config.seed)
 
 
-def measure(label: str, run, probe_steps: int) -> dict:
-    """One row of ``probe.csv``: the run's losses, every metric of its validation latents, and
-    the behavioural test on the probe walk (and, for a positive control, on its own
-    training windows)."""
-    config, lat = run.config, validation_latents(run)
-    row = dict(setting=label, room=config.room, actions=config.actions, seed=config.seed, steps=config.steps,
-               state_dim=config.state_dim, best_val=run.history["best_val"],
-               copy_last=run.history["reference"]["copy_last"], seconds=run.history["seconds"], source="")
-    row.update(all_metrics(lat["z"], lat["poses"], config.room, seed=config.seed))
-    row.update(probe_row(label, run, probe_steps))
-    return row
-
-
-def probe_row(label: str, run, probe_steps: int) -> dict:
-    """The behavioural test of one run on its probe walk (and, for a privileged setting, on its
-    own training windows: did it fit the very windows it was told about?)."""
-    config, row = run.config, {}
-    walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad)
-    bt = behavioural_test(run.model, walk, config, "invisible_wall")
-    for g in GROUPS:
-        for k in READINGS:
-            row[f"{k}_{g}"] = bt[g][k]
-    if label in POSITIVE or config.privileged:
-        traj = collect_for(config)
-        own = behavioural_test(run.model, traj, config, config.room, starts=window_starts(len(traj), config.n)[0])
-        for g in GROUPS:
-            row[f"train_motion_{g}"] = own[g]["motion"]
-            row[f"train_windows_{g}"] = own[g]["windows"]
-            row[f"train_pred_mse_{g}"] = own[g]["pred_mse"]
-            row[f"train_copy_mse_{g}"] = own[g]["copy_mse"]
-            row[f"train_cf_{g}"] = own[g]["cf"]
-    return row
-
-
 def compute(task) -> dict:
     """In a worker: train the run on ``device`` (unless the parent found it on disk) and measure
     it. The model comes back on the CPU, so that a GPU worker's result loads anywhere."""
-    label, config, found, probe_steps, device = task
+    label, config, found, probe_steps, device, old = task
     run = found or train(config, options=RunOptions(device=device))
-    row = measure(label, run, probe_steps)
+    row = upgrade(label, run, old, probe_steps) if old is not None else measure(label, run, probe_steps)
     run.model.cpu()
     return {"row": row, "run": None if found else run}
 
 
-def probe_done(folder: Path, config: TrainConfig) -> bool:
-    """The run in ``folder`` is measured: its ``probe.json`` holds the identity of ``config``,
-    measured by this :data:`PROBE_VERSION`."""
+def stored_probe(folder: Path, config: TrainConfig) -> dict | None:
+    """The ``probe.json`` row in ``folder`` if it measured a run of ``config`` (equal identity), else None."""
     try:
         row = json.loads((folder / "probe.json").read_text())
     except (OSError, ValueError):
-        return False
-    return (isinstance(row.get("identity"), dict) and row.get("probe_version") == PROBE_VERSION
-            and TrainConfig.from_dict(row["identity"]).identity() == config.identity())
+        return None
+    ok = isinstance(row.get("identity"), dict) and TrainConfig.from_dict(row["identity"]).identity() == config.identity()
+    return row if ok else None
 
 
 def run_all(a: InvestigateArgs, client=None) -> None:
@@ -201,11 +165,13 @@ def run_all(a: InvestigateArgs, client=None) -> None:
     for label, overrides, room, actions, seed in order:
         config = run_config(a, overrides, room, actions, seed)
         folder = run_folder(a, label, config)
-        if probe_done(folder, config):
+        stored = stored_probe(folder, config)
+        if stored is not None and stored.get("probe_version") == PROBE_VERSION:
             continue
         candidates = ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]
         found = find_run(config, candidates)
-        todo.append((label, config, found, a.probe_steps, a.device))
+        old = stored if found is not None and stored is not None and stored.get("probe_version") == 2 else None
+        todo.append((label, config, found, a.probe_steps, a.device, old))
         names.append(f"{label}/{run_name(room, actions, seed)}")
 
     def write(task, result):
@@ -226,7 +192,7 @@ def run_all(a: InvestigateArgs, client=None) -> None:
 def finished_rows(a: InvestigateArgs) -> list[dict]:
     """The probe rows of every finished run of the full plan (all settings), in plan order."""
     rows = []
-    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder"],
+    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder", "attribution"],
                                                                 conditions=list(CONDITIONS))):
         path = run_folder(a, label, run_config(a, overrides, room, actions, seed)) / "probe.json"
         if path.is_file():

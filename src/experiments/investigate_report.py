@@ -4,18 +4,19 @@ invisible wall under the microscope")."""
 from __future__ import annotations
 
 from ..learning.config import TrainConfig
-from ..measures.stats import fmt, interval, paired, select
+from ..measures.stats import fmt, paired, select
 from ..measures.verdicts import (
+    CLAIM,
+    FAILS,
+    PASSES,
     action_specific,
     collapsed,
+    improving_runs,
     knows_wall,
-    knows_wall_cf,
-    predicts_motion,
     prize,
     replicated,
-    rung_passes,
     wall_specific,
-    wall_verdict,
+    wall_test,
 )
 from .settings import COUNT_LENGTHS, DESCRIBE, LADDER, PROBE_SEED, PROBE_STEPS, REPLICATIONS, SETTINGS
 
@@ -37,43 +38,24 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
     for setting in [s for s in SETTINGS if s not in LADDER]:
         if not select(rows, setting=setting, room="invisible_wall", actions="real"):
             continue
-        ok, d = knows_wall(rows, setting)
         iw = select(rows, setting=setting, room="invisible_wall", actions="real")
-        sm = select(rows, setting=setting, room="simple", actions="real")
-        # real minus each control, where both were run with the same seeds
-        by_control = {c: de for c in ("shuffled", "zero") if len(de := action_specific(rows, setting, c)) > 1}
-        verdict = wall_verdict(ok, [interval(de)[2] < 0 for de in by_control.values()])
         seeds = sorted({r["seed"] for r in iw})
-        line = (f"**{setting}** ({DESCRIBE.get(setting, setting.replace('-', ' '))}; seeds {seeds[0]}-{seeds[-1]}): "
-                f"motion fraction on moves stopped by "
-                f"the invisible wall: invisible_wall model {fmt([r['motion_middle'] for r in iw], 2)}, simple model "
-                f"{fmt([r['motion_middle'] for r in sm], 2)}; paired difference {fmt(d, 2)} -> {verdict}. "
-                f"Control, moves stopped by a visible wall: {fmt([r['motion_outer'] for r in iw], 2)}; free moves "
-                f"{fmt([r['motion_free'] for r in iw], 2)}.")
-        rel = wall_specific(rows, setting)
-        line += (f" Relative to each model's free moves (wall minus free, invisible_wall - simple): {fmt(rel, 2)}"
-                 f"{' (below 0)' if interval(rel)[3] > 1 and interval(rel)[2] < 0 else ''}.")
+        line = (f"**{setting}** ({DESCRIBE.get(setting, setting.replace('-', ' '))}; seeds {seeds[0]}-{seeds[-1]})."
+                + blur_free(rows, setting) + motion_fraction_reading(rows, setting))
         broken = collapsed(rows, setting)
         if broken:
-            line += (f" {len(broken)} run{'s' if len(broken) > 1 else ''} of this setting collapsed (validation MSE above 1.5 times that of "
-                     "copying o_14): " + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}" for r in broken) + ".")
-        for c in ("shuffled", "zero"):
-            if select(rows, setting=setting, room="invisible_wall", actions=c) and select(rows, setting=setting, room="simple", actions=c):
-                okc, dc = knows_wall(rows, setting, c)
-                line += f" With {c} actions: difference {fmt(dc, 2)} ({'knows' if okc else 'does not know'})."
-        for c, de in by_control.items():
-            line += (f" Real minus {c} (the part of the difference that needs the actions): {fmt(de, 2)}"
-                     f"{' (below 0)' if interval(de)[2] < 0 else ' (not below 0)'}.")
+            line += (f" {len(broken)} run{'s' if len(broken) > 1 else ''} of this setting collapsed (validation MSE above "
+                     "1.5 times that of copying o_14): " + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}"
+                                                                     for r in broken) + ".")
         if setting in REPLICATIONS:
             lo, hi = REPLICATIONS[setting]
             okr, dr = replicated(rows, setting, (lo, hi))
             if len(dr) > 1:
-                line += (f" Pre-registered replication, seeds {lo}-{hi} alone: difference {fmt(dr, 2)} -> "
-                         f"{'replicated' if okr else 'NOT replicated'}.")
+                line += (f" Pre-registered replication (the motion-fraction rule, as registered), seeds {lo}-{hi} alone: "
+                         f"difference {fmt(dr, 2)} -> {CLAIM[okr] if okr is None else (PASSES if okr else FAILS)}.")
         wi = list(paired(rows, "wall_index", dict(setting=setting, room="invisible_wall", actions="real"),
                          dict(setting=setting, room="simple", actions="real")).values())
         line += f" Latent wall index, invisible_wall - simple: {fmt(wi, 2)}."
-        line += blur_free(rows, setting)
         out.append(line)
     if cov_rows:
         out.append(
@@ -84,41 +66,72 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
     return out
 
 
-def blur_free(rows, setting: str) -> str:
-    """The sentences of the counterfactual (blur-free) reading for one setting: the
-    precondition first, then the scale-free verdict; '' for runs measured before it existed."""
-    pre = predicts_motion(rows, setting)
-    if pre["ok"] is None:
-        return ""
-    k = knows_wall_cf(rows, setting)
+def motion_fraction_reading(rows, setting: str) -> str:
+    """The motion fraction of one setting as numbers, not a verdict: it credits a blurred copy of
+    o_{n-1} with motion, so it cannot say whether a model predicts a move."""
     iw = select(rows, setting=setting, room="invisible_wall", actions="real")
-    text = (f" **Blur-free reading** (prediction minus the same prediction with the last move's v set to 0): free moves "
-            f"{fmt(pre['cf'], 2)} against the perfect predictor's {fmt(pre['perfect'], 2)} -> "
-            f"{'predicts forward motion' if pre['ok'] else 'does NOT predict forward motion (precondition fails)'}; "
-            f"invisible-wall stops {fmt([r['cf_middle'] for r in iw], 2)}, visible-wall stops "
-            f"{fmt([r['cf_outer'] for r in iw], 2)}. Stop-to-free ratio: invisible_wall model {fmt(k['iw'], 2)}, simple "
-            f"model {fmt(k['simple'], 2)}, perfect predictor {fmt(k['perfect'], 2)}; invisible_wall - simple "
-            f"{fmt(k['vs_simple'], 2)}; invisible_wall - halfway {fmt(k['d'], 2)} -> ")
-    if not pre["ok"]:
-        return text + "cannot know the wall (it does not predict the move)."
-    return text + ("KNOWS THE WALL." if k["ok"] else "does not know the wall." if k["ok"] is False else "unclear.")
+    _, d = knows_wall(rows, setting)
+    text = (f" Motion fraction (credits blur; a reading, not a verdict): at the invisible wall invisible_wall "
+            f"{fmt([r['motion_middle'] for r in iw], 2)}, simple "
+            f"{fmt([r['motion_middle'] for r in select(rows, setting=setting, room='simple', actions='real')], 2)}, "
+            f"paired difference {fmt(d, 2)}; visible-wall stops {fmt([r['motion_outer'] for r in iw], 2)}; free moves "
+            f"{fmt([r['motion_free'] for r in iw], 2)}; relative to each model's free moves "
+            f"{fmt(wall_specific(rows, setting), 2)}.")
+    for c in ("shuffled", "zero"):
+        de = action_specific(rows, setting, c)
+        if len(de) > 1:
+            text += f" Real minus {c}: {fmt(de, 2)}."
+    return text
+
+
+def own_policy(rows, setting: str) -> str:
+    """For a model trained on another policy than the random one: its readings on the random
+    probe walk, beside the verdict on its own policy's walk."""
+    iw = select(rows, setting=setting, room="invisible_wall", actions="real")
+    if not iw or not any(isinstance(r.get("random_cf_free"), (int, float)) for r in iw):
+        return ""
+    sm = select(rows, setting=setting, room="simple", actions="real")
+    return (f" Read on its own policy's probe walk; on the random policy's probe walk its free moves read "
+            f"{fmt([r['random_cf_free'] for r in iw], 2)} (simple {fmt([r['random_cf_free'] for r in sm], 2)}) and "
+            f"its invisible-wall stops {fmt([r['random_cf_middle'] for r in iw], 2)}.")
+
+
+def blur_free(rows, setting: str) -> str:
+    """The sentences of the blur-free verdict of one setting (:func:`src.measures.verdicts.wall_test`):
+    the verdict, the precondition on both twins, the rule's numbers, the seeds it could not use
+    and the runs still improving; '' for a setting with no blur-free reading."""
+    t = wall_test(rows, setting)
+    tw, k = t["precondition"]["twins"], t["rule"]
+    if tw["invisible_wall"]["ok"] is None:
+        return ""
+    iw = select(rows, setting=setting, room="invisible_wall", actions="real")
+    text = (f" **Blur-free verdict: {t['verdict']}.** Free moves (the precondition, on both twins): invisible_wall "
+            f"{fmt(tw['invisible_wall']['cf'], 2)}, simple {fmt(tw['simple']['cf'], 2)}, against the perfect "
+            f"predictor's {fmt(tw['invisible_wall']['perfect'], 2)}; invisible-wall stops "
+            f"{fmt([r['cf_middle'] for r in iw], 2)}, visible-wall stops {fmt([r['cf_outer'] for r in iw], 2)}. "
+            f"Stop-to-free ratio on seeds {', '.join(str(s) for s in k['seeds']) or 'none'}: invisible_wall "
+            f"{fmt(k['iw'], 2)}, simple {fmt(k['simple'], 2)}, perfect {fmt(k['perfect'], 2)}; invisible_wall - halfway "
+            f"{fmt(k['d'], 2)} (the rule); secondary, invisible_wall - simple {fmt(k['vs_simple'], 2)}.")
+    dropped = [f"{room} seed {s}" for room, seeds in t["dropped"].items() for s in seeds]
+    if dropped:
+        text += f" Seeds without a ratio (free-move reading not above 0), left out: {', '.join(dropped)}."
+    improving = improving_runs(rows, setting)
+    if improving:
+        text += (" Still improving when training ended: "
+                 + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}" for r in improving) + ".")
+    return text + own_policy(rows, setting)
 
 
 def ladder(rows) -> list[str]:
     """One plain statement per rung of the ladder, bottom (told the answer) to top (label-free)."""
     out = []
     for setting in ("30k-16d",) + tuple(LADDER):
-        pre = predicts_motion(rows, setting)
-        if pre["ok"] is None:
+        if not select(rows, setting=setting, room="invisible_wall", actions="real"):
             continue
-        k = knows_wall_cf(rows, setting)
         iw = select(rows, setting=setting, room="invisible_wall", actions="real")
-        passes = rung_passes(rows, setting)
-        word = {True: "PASSES", False: "fails", None: "unclear"}[passes]
         line = (f"**{setting}** ({DESCRIBE.get(setting, 'rung 0: no extra input, 30,000 steps, 16-d state')}; seeds "
-                f"{', '.join(str(s) for s in sorted({r['seed'] for r in iw}))}): {word}. Free moves {fmt(pre['cf'], 2)} "
-                f"(perfect {fmt(pre['perfect'], 2)}); ratio invisible_wall {fmt(k['iw'], 2)}, simple {fmt(k['simple'], 2)}, "
-                f"perfect {fmt(k['perfect'], 2)}; localisation (kNN R² of x, y) {fmt([r['r2_x_knn'] for r in iw], 2)}, "
+                f"{', '.join(str(s) for s in sorted({r['seed'] for r in iw}))})." + blur_free(rows, setting)
+                + f" Localisation (kNN R² of x, y): {fmt([r['r2_x_knn'] for r in iw], 2)}, "
                 f"{fmt([r['r2_y_knn'] for r in iw], 2)}.")
         p = prize(rows, setting, label_free=not TrainConfig(**LADDER.get(setting, {})).privileged)
         for c, d in p["controls"].items():
@@ -132,11 +145,12 @@ TABLE_KEYS = ("best_val", "motion_middle", "motion_outer", "motion_free", "cf_mi
               "copy_mse_middle", "wall_index", "rho_geo_minus_euclid", "r2_x_knn", "r2_y_knn")
 
 
-def loss_at_stake(share_rows) -> list[str]:
-    """Where the paper's models' training loss lies, one line per group of windows."""
+def loss_at_stake(share_rows, setting: str = "10k-3d") -> list[str]:
+    """Where the training loss of ``setting``'s invisible_wall models lies, one line per group of windows."""
     names = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
              "free": "free forward moves", "slide": "moves that slid along a wall", "turn": "turns"}
     out = []
+    share_rows = [r for r in share_rows if r.get("setting", "10k-3d") == setting]
     for g, name in names.items():
         sel = select(share_rows, group=g)
         if not sel:
@@ -165,20 +179,24 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
         lines += [f"**Not read blur-free:** {len(old)} runs of these tables come from an earlier release whose weights "
                   "were not kept, and were not trained again: " + ", ".join(kinds) + ". They keep their motion-fraction "
                   "readings; the blur-free sentences above use only the runs that have one.", ""]
-    stake = loss_at_stake(share_rows)
-    if stake:
-        seeds = sorted({r["seed"] for r in share_rows})
+    share_settings = [s for s in SETTINGS if any(r.get("setting", "10k-3d") == s for r in share_rows)]
+    if share_settings:
         lines += ["## The loss at stake", "",
-                  f"Training windows of the paper's setting (`invisible_wall`, real actions, 10,000 steps, seeds "
-                  f"{seeds[0]}-{seeds[-1]}), grouped by their last step; per-window MSE of the trained model. A perfect "
-                  "prediction of a group would remove its whole share.", ""] + [f"- {x}" for x in stake] + [""]
+                  "Training windows of the invisible_wall models (real actions), grouped by their last step; per-window "
+                  "MSE of the trained model. A perfect prediction of a group would remove its whole share.", ""]
+    for setting in share_settings:
+        seeds = sorted({r["seed"] for r in share_rows if r.get("setting", "10k-3d") == setting})
+        lines += [f"**{setting}** ({DESCRIBE.get(setting, setting)}; seeds {', '.join(str(s) for s in seeds)}):", ""]
+        lines += [f"- {x}" for x in loss_at_stake(share_rows, setting)] + [""]
     rungs = ladder(rows)
     if rungs:
         lines += ["## The ladder of controls", "",
                   "Each rung trained on `invisible_wall` and on `simple` (30,000 steps, 16-d state unless named), read "
-                  "blur-free on the probe walk. A rung passes when its models predict free moves (at least half the "
-                  "perfect predictor's reading) and know the wall (stop-to-free ratio at most halfway between the "
-                  "simple model's and the perfect predictor's, 95 % interval of the paired difference below 0).", ""]
+                  "blur-free on the probe walk. The rule, fixed in advance: the precondition first (both twins predict "
+                  "at least half of a free move, by the perfect predictor's reading), then at least 3 seeds with a "
+                  "ratio, then the invisible_wall model's stop-to-free ratio at most halfway between the simple "
+                  "model's and the perfect predictor's (95 % interval of the paired difference below 0). Verdicts: "
+                  "passes, fails, cannot be judged (precondition, or too few seeds), unclear.", ""]
         lines += [f"- {r}" for r in rungs] + [""]
     lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
               "|" + "---|" * (3 + len(TABLE_KEYS))]

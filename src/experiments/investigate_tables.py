@@ -7,8 +7,8 @@ Every verdict comes from :mod:`src.measures.verdicts`; nothing here decides anyt
 from __future__ import annotations
 
 from ..learning.config import TrainConfig
-from ..measures.stats import below_zero, fmt, select
-from ..measures.verdicts import knows_wall, knows_wall_cf, predicts_motion, rung_passes
+from ..measures.stats import fmt, select
+from ..measures.verdicts import improving_runs, wall_test
 from .settings import COUNT_LENGTHS, DESCRIBE, LADDER, SETTINGS
 
 GROUP_NAMES = {"free": "free moves", "middle": "stops at the invisible wall", "outer": "stops at a visible wall"}
@@ -27,7 +27,9 @@ def readings(rows, setting: str, actions: str = "real") -> list[dict]:
     for g, name in GROUP_NAMES.items():
         iw, sm = dict(setting=setting, room="invisible_wall", actions=actions), dict(setting=setting, room="simple",
                                                                                       actions=actions)
-        out.append({"windows": name, "motion fraction, invisible_wall": fmt(_values(rows, f"motion_{g}", **iw), 2),
+        out.append({"windows": name, "windows used, invisible_wall": fmt(_values(rows, f"motion_used_{g}", **iw), 0),
+                    "windows used, simple": fmt(_values(rows, f"motion_used_{g}", **sm), 0),
+                    "motion fraction, invisible_wall": fmt(_values(rows, f"motion_{g}", **iw), 2),
                     "motion fraction, simple": fmt(_values(rows, f"motion_{g}", **sm), 2),
                     "blur-free, invisible_wall": fmt(_values(rows, f"cf_{g}", **iw), 2),
                     "blur-free, simple": fmt(_values(rows, f"cf_{g}", **sm), 2),
@@ -49,44 +51,51 @@ def error_against_copying(rows, settings, actions: str = "real") -> list[dict]:
     return out
 
 
+def _seeds(seeds) -> str:
+    return ", ".join(str(s) for s in seeds) if seeds else "none"
+
+
+def verdict_row(rows, setting: str, actions: str = "real") -> dict:
+    """The blur-free verdict of one setting as table cells (:func:`src.measures.verdicts.wall_test`):
+    the precondition on each twin (its free-move reading), the stop-to-free ratios, the
+    verdict in the one vocabulary, the seeds the rule could not use and the runs still
+    improving when training ended."""
+    t = wall_test(rows, setting, actions)
+    tw, k = t["precondition"]["twins"], t["rule"]
+    dropped = [f"{room} {s}" for room, seeds in t["dropped"].items() for s in seeds]
+    improving = [f"{r['room']} {r['seed']}" for r in improving_runs(select(rows, actions=actions), setting)]
+    return {"setting": setting,
+            "free moves, invisible_wall": fmt(tw["invisible_wall"]["cf"], 2),
+            "free moves, simple": fmt(tw["simple"]["cf"], 2),
+            "ratio, invisible_wall": fmt(k["iw"], 2), "ratio, simple": fmt(k["simple"], 2),
+            "ratio, perfect": fmt(k["perfect"], 2),
+            "iw - halfway (the rule)": fmt(k["d"], 2),
+            "secondary: iw - simple": fmt(k["vs_simple"], 2),
+            "verdict": t["verdict"] or "not run",
+            "seeds used": _seeds(k["seeds"]), "seeds dropped": ", ".join(dropped) or "none",
+            "still improving": ", ".join(improving) or "none"}
+
+
 def overview(rows, settings=None) -> list[dict]:
-    """Per setting (real actions): the old verdict (motion fraction) and the blur-free one."""
+    """Per setting of the investigation (real actions): :func:`verdict_row`."""
     out = []
     for s in settings or [s for s in SETTINGS if s not in LADDER]:
-        if not select(rows, setting=s, room="invisible_wall", actions="real"):
-            continue
-        ok_old, d = knows_wall(rows, s)
-        pre, k = predicts_motion(rows, s), knows_wall_cf(rows, s)
-        seeds = sorted({r["seed"] for r in select(rows, setting=s, room="invisible_wall", actions="real")})
-        out.append({"setting": s, "seeds": f"{seeds[0]}-{seeds[-1]}",
-                    "motion fraction at the wall, invisible_wall - simple": fmt(d, 2),
-                    "blur-free on free moves (perfect: 1)": fmt(pre["cf"], 2),
-                    "predicts moves?": {True: "yes", False: "no", None: "n/a"}[pre["ok"]],
-                    "stop-to-free ratio, invisible_wall / simple": f"{fmt(k['iw'], 2)} / {fmt(k['simple'], 2)}",
-                    "knows the wall?": "yes" if (pre["ok"] and k["ok"]) else "no" if pre["ok"] is not None else "n/a"})
+        if select(rows, setting=s, room="invisible_wall", actions="real"):
+            out.append(verdict_row(rows, s))
     return out
 
 
-def ladder_rows(rows) -> list[dict]:
-    """Per rung of the ladder (and its rung 0, ``30k-16d``): what it gives the model, the
-    precondition, the stop-to-free ratios, whether the invisible_wall model's ratio is below
-    the simple model's (paired by seed, 95 % interval below 0: it holds back at the wall,
-    a description, not the verdict), localisation and the verdict of
-    :func:`src.measures.verdicts.rung_passes`."""
+def ladder_rows(rows, rungs=None) -> list[dict]:
+    """Per rung of the ladder (rung 0, ``30k-16d``, first): what it gives the model (privileged
+    or label-free), :func:`verdict_row`, and localisation (kNN R² of x and y from z)."""
     out = []
-    for s in ("30k-16d",) + tuple(LADDER):
+    for s in rungs or ("30k-16d",) + tuple(LADDER):
         iw = select(rows, setting=s, room="invisible_wall", actions="real")
         if not iw:
             continue
-        pre, k, passes = predicts_motion(rows, s), knows_wall_cf(rows, s), rung_passes(rows, s)
-        out.append({"rung": s, "labels": "privileged" if TrainConfig(**LADDER.get(s, {})).privileged else "label-free",
-                    "blur-free on free moves": fmt(pre["cf"], 2),
-                    "ratio, invisible_wall": fmt(k["iw"], 2), "ratio, simple": fmt(k["simple"], 2),
-                    "ratio, perfect": fmt(k["perfect"], 2), "invisible_wall - simple": fmt(k["vs_simple"], 2),
-                    "holds back at the wall?": {True: "yes", False: "no", None: "n/a"}[below_zero(k["vs_simple"])],
-                    "R² of x, y from z": f"{fmt(_values(iw, 'r2_x_knn'), 2)}, {fmt(_values(iw, 'r2_y_knn'), 2)}",
-                    "verdict": {True: "passes", False: "fails", None: "unclear"}[passes]
-                    + ("" if pre["ok"] in (True, None) else ": under half a move")})
+        labels = "privileged" if TrainConfig(**{**LADDER, **SETTINGS}.get(s, {})).privileged else "label-free"
+        out.append({"rung": s, "labels": labels, **verdict_row(rows, s),
+                    "R² of x, y from z": f"{fmt(_values(iw, 'r2_x_knn'), 2)}, {fmt(_values(iw, 'r2_y_knn'), 2)}"})
     return out
 
 
@@ -95,9 +104,11 @@ def describe(settings) -> list[dict]:
     return [{"setting": s, "what": DESCRIBE.get(s, s.replace("-", " "))} for s in settings]
 
 
-def share_rows(shares) -> list[dict]:
-    """Where the paper models' training loss lies, per group of windows (percent)."""
+def share_rows(shares, setting: str = "10k-3d") -> list[dict]:
+    """Where the training loss of ``setting``'s invisible_wall models lies, per group of
+    windows (percent; rows of ``shares.csv`` without a setting are the paper's, ``10k-3d``)."""
     out = []
+    shares = [r for r in shares if r.get("setting", "10k-3d") == setting]
     for g, name in SHARE_NAMES.items():
         sel = select(shares, group=g)
         if sel:
@@ -124,5 +135,5 @@ def count_rows(counts, policy: str = "random") -> list[dict]:
     return out
 
 
-__all__ = ["readings", "error_against_copying", "overview", "ladder_rows", "describe", "share_rows", "count_rows",
+__all__ = ["readings", "error_against_copying", "verdict_row", "overview", "ladder_rows", "describe", "share_rows", "count_rows",
            "GROUP_NAMES", "SHARE_NAMES"]

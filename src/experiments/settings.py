@@ -38,9 +38,15 @@ objective rewards it."""
 LADDER_BASE = dict(steps=30_000, epochs=EPOCHS[30_000], state_dim=16)
 """Every rung of the ladder: 30,000 steps (14 epochs) and a 16-d state, so that the state can
 hold a pose beside the image; its rung 0 is the setting ``30k-16d``."""
-FIT = dict(skip=True, weighting="moves", epochs=40)
-"""What lets the model predict forward moves at all (found on the ladder's first rungs): the
-decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, and 40 epochs."""
+CONVERGE = dict(epochs=60, patience=6)
+"""Trained to convergence: early stopping once 6 epochs in a row fail to improve the validation
+loss by more than 0.1 %, within at most 60 epochs (30,000 steps; :data:`CONVERGE_100K` at
+100,000). A run that reaches the bound still improving is flagged in every table."""
+CONVERGE_100K = dict(epochs=30, patience=4)
+FIT = dict(skip=True, weighting="moves", **CONVERGE)
+"""What lets the model predict part of each forward move (found on the ladder's first rungs):
+the decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, and training to
+convergence. :data:`ATTRIBUTION` takes the bundle apart."""
 LADDER = {
     "told": dict(LADDER_BASE, stop_input=True),
     "told-change": dict(LADDER_BASE, stop_input=True, weighting="change"),
@@ -49,20 +55,31 @@ LADDER = {
     "pose-bumps": dict(LADDER_BASE, pose_input=True, weighting="bumps"),
     "pose-deep": dict(LADDER_BASE, pose_input=True, head=64),
     "pose-fit": dict(LADDER_BASE, pose_input=True, **FIT),
-    "pose-fit-bumps": dict(LADDER_BASE, pose_input=True, **dict(FIT, weighting="bumps")),
+    "pose-fit-bumps": dict(LADDER_BASE, pose_input=True, **dict(FIT, weighting="moves-bumps")),
     "panoramic": dict(LADDER_BASE, fov=360.0),
     "panoramic-runs-100k": dict(LADDER_BASE, fov=360.0, policy="runs", steps=100_000, epochs=EPOCHS[100_000]),
     "panoramic-change": dict(LADDER_BASE, fov=360.0, weighting="change"),
     "panoramic-head": dict(LADDER_BASE, fov=360.0, change_head=1.0),
     "panoramic-fit": dict(LADDER_BASE, fov=360.0, **FIT),
-    "panoramic-fit-100k": dict(LADDER_BASE, fov=360.0, **dict(FIT, epochs=12), steps=100_000),
+    "panoramic-fit-100k": dict(LADDER_BASE, fov=360.0, **dict(FIT, **CONVERGE_100K), steps=100_000),
 }
 """The ladder of controls, from "told the answer" to label-free; each rung removes one
 obstacle. The first four read simulator labels (privileged); from ``panoramic`` on, nothing
 but what the agent senses and does."""
-SETTINGS = {**SCALE, **VARIANTS, **POSITIVE, **LADDER}
+ATTRIBUTION = {
+    "skip": dict(LADDER_BASE, skip=True),
+    "moves": dict(LADDER_BASE, weighting="moves"),
+    "converged": dict(LADDER_BASE, **CONVERGE),
+    "skip-moves": dict(LADDER_BASE, skip=True, weighting="moves"),
+    "skip-converged": dict(LADDER_BASE, skip=True, **CONVERGE),
+    "moves-converged": dict(LADDER_BASE, weighting="moves", **CONVERGE),
+    "fit": dict(LADDER_BASE, **FIT),
+}
+"""The fitted bundle taken apart, label-free on rung 0 (``30k-16d``, 14 epochs): each of its
+three parts alone, each pair, and all three (``fit``): which makes a model predict moves?"""
+SETTINGS = {**SCALE, **VARIANTS, **POSITIVE, **LADDER, **ATTRIBUTION}
 """Every setting, in the order of the summary."""
-PRIORITY = tuple(LADDER) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
+PRIORITY = tuple(LADDER) + tuple(ATTRIBUTION) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
             "100k-16d", "30k-16d", "long-window", "fog", "fog-runs", "privileged-bumps",
             "privileged-bumps-16d", "wide-code", "privileged-bumps-wide", "privileged-bumps-fog-runs")
 """The order in which settings are run."""
@@ -91,11 +108,18 @@ DESCRIBE = {
     "privileged-bumps-fog-runs": "the same positive control with fog-runs' camera and policy, the best-localised setting",
     "told": "LADDER 1, privileged: told the answer, one extra input per step that is 1 where the move was stopped by the middle wall",
     "told-change": "LADDER 1 with rung 7's loss: told the answer, each window's loss divided by the change it saw",
-    "told-fit": "LADDER 1, fitted: told the answer, a decoder that sees o_{n-1}, moves weigh 10x, 40 epochs",
-    "pose-fit": "LADDER 2, fitted: the pose as input, a decoder that sees o_{n-1}, moves weigh 10x, 40 epochs",
-    "pose-fit-bumps": "LADDER 3, fitted: the pose as input, a decoder that sees o_{n-1}, 40 epochs, stops at the middle wall weigh 20x",
-    "panoramic-fit": "LADDER 5, fitted, label-free: the panoramic camera, a decoder that sees o_{n-1}, moves weigh 10x, 40 epochs",
-    "panoramic-fit-100k": "LADDER 6, fitted, label-free: as panoramic-fit with 100,000 steps (12 epochs)",
+    "told-fit": "LADDER 1, fitted: told the answer, a decoder that sees the last image, moves weigh 10x, trained to convergence",
+    "pose-fit": "LADDER 2, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x, trained to convergence",
+    "pose-fit-bumps": "LADDER 3, fitted: as pose-fit, and a stop at the middle wall weighs 20 times a move",
+    "panoramic-fit": "LADDER 5, fitted, label-free: the panoramic camera, a decoder that sees the last image, moves weigh 10x, trained to convergence",
+    "panoramic-fit-100k": "LADDER 6, fitted, label-free: as panoramic-fit with 100,000 steps (at most 30 epochs)",
+    "skip": "the fitted bundle's first part alone, label-free: a decoder that sees the last image (rung 0 otherwise)",
+    "moves": "the second part alone, label-free: windows ending in a forward move weigh 10x",
+    "converged": "the third part alone, label-free: rung 0 trained to convergence",
+    "skip-moves": "the first two parts, label-free: the skip and moves weighted 10x, 14 epochs",
+    "skip-converged": "the skip, trained to convergence, label-free",
+    "moves-converged": "moves weighted 10x, trained to convergence, label-free",
+    "fit": "all three parts, label-free, the paper's camera: the skip, moves weighted 10x, trained to convergence",
     "pose": "LADDER 2, privileged: the true pose of every input frame as extra input",
     "pose-bumps": "LADDER 3, privileged: the pose as input, and windows ending in a stop at the middle wall weigh 20x",
     "pose-deep": "LADDER 4, privileged: the pose as input, and a two-layer MLP (64 units) between the state and the decoder",

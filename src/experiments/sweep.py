@@ -66,7 +66,7 @@ def measure(run) -> dict:
     """One row of ``summary.csv``: the run's losses and every metric of its validation latents."""
     c, h = run.config, run.history
     lat = validation_latents(run)
-    row = dict(room=c.room, actions=c.actions, seed=c.seed, best_val=h["best_val"], best_epoch=h["best_epoch"] + 1,
+    row = dict(room=c.room, actions=c.actions, seed=c.seed, best_val=h["best_val"], best_epoch=h["best_epoch"],
                mean_image=h["reference"]["mean_image"], copy_last=h["reference"]["copy_last"], seconds=h["seconds"])
     row.update(all_metrics(lat["z"], lat["poses"], c.room, seed=c.seed))
     return row

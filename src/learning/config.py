@@ -17,10 +17,10 @@ from ..world.rooms import ROOM_NAMES
 from .data import CONDITIONS, EXTRA_INPUTS, WINDOW, window_starts
 from .model import TARGETS, ModelConfig
 
-WEIGHTINGS = ("uniform", "surprise", "bumps", "change", "moves")
-"""Per-window loss weights (``src.train``): ``surprise``, ``change`` and ``moves`` are
-label-free (they read the images and the agent's own commands), ``bumps`` is a privileged
-positive control."""
+WEIGHTINGS = ("uniform", "surprise", "bumps", "change", "moves", "moves-bumps")
+"""Per-window loss weights (``src.learning.train``): ``surprise``, ``change`` and ``moves`` are
+label-free (they read the images and the agent's own commands); ``bumps`` and ``moves-bumps``
+(both weights at once) are privileged positive controls."""
 PANORAMIC = 360.0
 """A field of view of 360 degrees: one image fixes the position."""
 
@@ -40,19 +40,21 @@ class TrainConfig:
     state_dim: int = arg(3, "LSTM state size (paper: 3)")
     code_dim: int = arg(3, "encoder code size (paper: 3)")
     target: str = arg("next", "predict the next image (next) or the change o_n - o_{n-1} (delta)", choices=TARGETS)
-    weighting: str = arg("uniform", "per-window loss weights: uniform; surprise (proportional to the model's own error); change (label-free: divided by the change the window saw, |o_n - o_{n-1}|^2 / 768 + 0.001); moves (label-free: windows whose last command is a forward move weigh 10); or bumps (privileged control: windows whose last move the middle wall stopped weigh 20)", choices=WEIGHTINGS)
+    weighting: str = arg("uniform", "per-window loss weights: uniform; surprise (proportional to the model's own error); change (label-free: divided by the change the window saw, |o_n - o_{n-1}|^2 / 768 + 0.001); moves (label-free: windows whose last command is a forward move weigh 10); bumps (privileged control: windows whose last move the middle wall stopped weigh 20); or moves-bumps (both: moves weigh 10, and a stop at the middle wall 20 times a move)", choices=WEIGHTINGS)
     stop_input: bool = arg(False, "privileged ('told the answer'): one extra input per step, 1 where that step's move was stopped by the middle wall")
     pose_input: bool = arg(False, "privileged: the true pose (x/200, y/200, cos theta, sin theta) of every input frame as extra input")
     head: int = arg(0, "hidden units of a two-layer MLP between the LSTM state and the decoder (0: none)")
     change_head: float = arg(0.0, "label-free: weight of an extra loss in which a head on the state predicts whether o_n differs from o_{n-1} (0: off)")
     skip: bool = arg(False, "the decoder also sees o_{n-1} and predicts the change added to it (a skip connection)")
-    epochs: int = arg(40, "training epochs; the best validation epoch is kept")
+    epochs: int = arg(40, "training epochs (with patience: the most epochs); the best validation epoch is kept")
     batch_size: int = arg(128, "windows per batch")
     run_length: int = arg(32, "consecutive windows per run (frames shared inside a run)")
     lr: float = arg(3e-3, "Adam learning rate at the start")
     lr_final: float = arg(3e-4, "learning rate at the last epoch (cosine decay)")
     threads: int = arg(2, "torch CPU threads (results are identical for the same seed and thread count)")
     examples: int = arg(6, "validation windows whose images are stored for the paper's Fig. 3")
+    patience: int = arg(0, "early stopping: stop once the validation loss has not improved by more than min_delta for this many epochs (0: train all epochs)")
+    min_delta: float = arg(1e-3, "with patience: an epoch improves when its validation loss is below (1 - min_delta) times the best so far")
 
     def model_config(self) -> ModelConfig:
         extra = EXTRA_INPUTS["stop"] * self.stop_input + EXTRA_INPUTS["pose"] * self.pose_input
@@ -66,7 +68,7 @@ class TrainConfig:
     @property
     def privileged(self) -> bool:
         """Does training read a simulator label no learner has (stop flags, poses, bump weights)?"""
-        return self.stop_input or self.pose_input or self.weighting == "bumps"
+        return self.stop_input or self.pose_input or self.weighting in ("bumps", "moves-bumps")
 
     def identity(self) -> dict:
         """The fields that define the result, as a dict (what two equal runs share)."""
@@ -86,6 +88,8 @@ class TrainConfig:
             raise InputError("learning rates must be positive")
         if not (0 < self.fov <= 360):
             raise InputError(f"fov must be in (0, 360] degrees, got {self.fov}")
+        if self.patience < 0 or not (0 <= self.min_delta < 1):
+            raise InputError(f"patience must be >= 0 and min_delta in [0, 1), got {self.patience}, {self.min_delta}")
         if self.head < 0 or self.change_head < 0:
             raise InputError("head and change_head must be >= 0")
         if self.skip and self.target != "next":

@@ -68,6 +68,20 @@ def condition_actions(actions: np.ndarray, condition: str, seed: int = 0) -> np.
     return actions[perm]
 
 
+V_COLUMN, STOP_COLUMN = 0, 2
+"""Columns of a step's input: v (then w), and a told model's stop flag, the first extra input."""
+
+
+def twin_columns(stop_input: bool) -> tuple[int, ...]:
+    """The input columns of a window's last step that the v = 0 twin of the blur-free reading
+    sets to 0. The rule: in the twin, every input takes the value it would have for a move of
+    length 0. So v is 0, and so is a told model's stop flag (a move of length 0 is never
+    stopped); the pose inputs stay, because they are the poses of the frames already seen,
+    which the last move does not change. (Keeping the flag at 1 would ask a told model about
+    "a move of length 0 that the wall stopped", an input it never saw in training.)"""
+    return (V_COLUMN, STOP_COLUMN) if stop_input else (V_COLUMN,)
+
+
 EXTRA_INPUTS = {"stop": 1, "pose": 4}
 """Privileged extra inputs per step (the ladder's first rungs; no label-free model has them),
 with their widths: ``stop`` is 1 where that step's move was a stop at the middle wall

@@ -10,7 +10,7 @@ from .data import CONDITIONS, WINDOW
 from .step import evaluate, tensors
 
 
-def _run(model, trajectory, starts, actions: str, seed: int, n: int, extras=None, stop_last: bool = False):
+def _run(model, trajectory, starts, actions: str, seed: int, n: int, extras=None, twin=()):
     if actions not in CONDITIONS:
         raise InputError(f"unknown action condition {actions!r}; choose one of: {', '.join(CONDITIONS)}")
     if (0 if extras is None else np.asarray(extras).shape[1]) != model.cfg.extra_dim:
@@ -18,7 +18,7 @@ def _run(model, trajectory, starts, actions: str, seed: int, n: int, extras=None
                          "(src.learning.data.extra_inputs)")
     device = next(model.parameters()).device
     obs, act = tensors(trajectory, actions, seed, device, extras)
-    return evaluate(model, obs, act, np.asarray(starts), n, model.cfg.target, stop_last=stop_last)
+    return evaluate(model, obs, act, np.asarray(starts), n, model.cfg.target, twin=twin)
 
 
 @torch.no_grad()
@@ -36,10 +36,11 @@ def encode(model, trajectory, actions: str = "real", seed: int = 0, n: int = WIN
 
 @torch.no_grad()
 def predict(model, trajectory, starts, actions: str = "real", seed: int = 0, n: int = WINDOW, extras=None,
-            stop_last: bool = False):
+            twin=()):
     """Predicted o_n (W, 3, R) as numpy for the windows ``starts`` (delta models: o_{n-1} + change).
-    ``stop_last=True``: each window predicted with v of its last action set to 0."""
-    _, _, _, pred = _run(model, trajectory, starts, actions, seed, n, extras, stop_last)
+    ``twin``: columns of each window's last input set to 0 (the v = 0 twin of the blur-free
+    reading, :func:`src.learning.data.twin_columns`); ``()``: the real prediction."""
+    _, _, _, pred = _run(model, trajectory, starts, actions, seed, n, extras, twin)
     return pred.cpu().numpy()
 
 

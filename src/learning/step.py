@@ -48,14 +48,15 @@ def window_index(starts: np.ndarray, n: int):
     return frames, inputs.reshape(grid.shape), starts + n - 1
 
 
-def window_loss(model, obs, act, starts, n, target="next", shared=True, reduce=True, stop_last=False):
+def window_loss(model, obs, act, starts, n, target="next", shared=True, reduce=True, twin=()):
     """Prediction loss of the windows ``starts``: MSE of the prediction against o_n
     (``target='next'``) or against o_n - o_{n-1} (``'delta'``).
 
     ``shared=True`` encodes every distinct frame once (the project's step); ``False`` runs
     the encoder on all n - 1 frames of every window (the naive step). Same mathematics.
-    ``stop_last=True`` sets v of each window's last action to 0 (nothing else): the
-    counterfactual "what if the last move had not been commanded".
+    ``twin``: columns of each window's last input set to 0, the counterfactual "what if the
+    last move had not been commanded" (:func:`src.learning.data.twin_columns` gives the rule's
+    columns: v, and a told model's stop flag); ``()`` is the real prediction.
     Returns the mean loss, or the per-window losses (W,) with ``reduce=False``, z and the prediction.
     """
     idx = torch.as_tensor(starts[:, None] + np.arange(n - 1)[None, :], device=obs.device)  # (W, n-1)
@@ -67,9 +68,9 @@ def window_loss(model, obs, act, starts, n, target="next", shared=True, reduce=T
         W = len(starts)
         codes = model.encoder(obs[idx].reshape(W * (n - 1), *obs.shape[1:])).view(W, n - 1, -1)
     inputs = act[idx]  # (W, n-1, 2 + extra)
-    if stop_last:
+    if twin:
         inputs = inputs.clone()
-        inputs[:, -1, 0] = 0.0
+        inputs[:, -1, list(twin)] = 0.0  # the v = 0 twin: the last step's v (and what goes with it) set to 0
     z = model.state(codes, inputs)  # (W, state)
     t = torch.as_tensor(starts + n - 1, device=obs.device)
     pred = model.decode(z, obs[t - 1])  # (W, 3, R); o_{n-1} is used only by a model with the skip
@@ -79,14 +80,14 @@ def window_loss(model, obs, act, starts, n, target="next", shared=True, reduce=T
 
 
 @torch.no_grad()
-def evaluate(model, obs, act, starts, n, target="next", chunk=1024, stop_last=False):
+def evaluate(model, obs, act, starts, n, target="next", chunk=1024, twin=()):
     """Mean loss, per-window losses (W,), z (W, state) and predictions of o_n (W, 3, R) of
     the windows ``starts`` (a delta model's prediction is turned into o_{n-1} + change)."""
     model.eval()
     losses, zs, preds = [], [], []
     for i in range(0, len(starts), chunk):
         s = starts[i:i + chunk]
-        per, z, pred = window_loss(model, obs, act, s, n, target, reduce=False, stop_last=stop_last)
+        per, z, pred = window_loss(model, obs, act, s, n, target, reduce=False, twin=twin)
         if target == "delta":
             pred = pred + obs[torch.as_tensor(s + n - 2, device=obs.device)]
         losses.append(per)

@@ -24,12 +24,12 @@ import torch
 
 from ..errors import InputError
 from ..world.moves import outcomes
+from ..world.rooms import Room, as_room
 from ..world.trajectory import Trajectory, collect
 from .config import RunOptions, TrainArgs, TrainConfig
 from .data import extra_inputs, window_starts
 from .model import PredictiveModel
 from .runs import Run, check_out, save_run
-from ..world.rooms import Room, as_room
 from .step import evaluate, make_batches, reference_losses, tensors, window_loss
 
 CHANGE_FLOOR = 1e-3
@@ -128,18 +128,21 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     rng = np.random.default_rng(np.random.SeedSequence([config.seed, 1]))
     history = {"train": [], "val": [], "lr": [], "epoch_seconds": [],
                "reference": reference_losses(traj.observations, train_starts, val_starts, n)}
-    best, best_state, best_epoch = math.inf, None, -1
+    best, best_state, best_epoch = math.inf, None, 0
+    mark, last_better = math.inf, 0   # early stopping: the loss an epoch must beat, and when it last did
     if config.weighting == "change" or config.change_head > 0:  # label-free: what the agent saw
         change = ((obs[1:] - obs[:-1]) ** 2).mean(dim=(1, 2))  # (T - 1,): |o_t+1 - o_t|^2 / 768
     weight = None  # a fixed loss weight per window start (bumps, moves, change), computed once
-    if config.weighting == "bumps":  # privileged: the simulator's blocked-move labels
-        bump = np.zeros(int(train_starts.max()) + 1, dtype=np.float32)
-        bump[train_starts] = bump_windows(traj, room, train_starts, n)
-        history["bump_windows"] = int(bump.sum())
-        weight = torch.as_tensor(1.0 + (BUMP_WEIGHT - 1.0) * bump, device=device)
-    elif config.weighting == "moves":  # label-free: the agent's own last command
-        last = np.arange(int(train_starts.max()) + 1) + n - 2
-        weight = torch.as_tensor(np.where(traj.actions[last, 0] > 0, MOVE_WEIGHT, 1.0), device=device)
+    if config.weighting in ("bumps", "moves", "moves-bumps"):
+        w = np.ones(int(train_starts.max()) + 1, dtype=np.float64)   # indexed by window start
+        if config.weighting in ("moves", "moves-bumps"):  # label-free: the agent's own last command
+            w *= np.where(traj.actions[np.arange(len(w)) + n - 2, 0] > 0, MOVE_WEIGHT, 1.0)
+        if config.weighting in ("bumps", "moves-bumps"):  # privileged: the simulator's stop labels
+            bump = np.zeros(len(w), dtype=np.float32)
+            bump[train_starts] = bump_windows(traj, room, train_starts, n)
+            history["bump_windows"] = int(bump.sum())
+            w *= 1.0 + (BUMP_WEIGHT - 1.0) * bump
+        weight = torch.as_tensor(w.astype(np.float32 if config.weighting == "bumps" else np.float64), device=device)
     elif config.weighting == "change":
         weight = 1.0 / (change[n - 2:] + CHANGE_FLOOR)  # indexed by window start
     bar = range(config.epochs)
@@ -176,12 +179,19 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         history["val"].append(val)
         history["epoch_seconds"].append(time.perf_counter() - t0)
         if val < best:
-            best, best_epoch = val, epoch
+            best, best_epoch = val, epoch + 1   # epochs are counted from 1
             best_state = copy.deepcopy(model.state_dict())
             history["seconds_to_best"] = time.perf_counter() - t_start
+        if val < mark * (1 - config.min_delta):
+            mark, last_better = val, epoch + 1
         if options.progress:
             bar.set_postfix(train=f"{total / count:.4f}", val=f"{val:.4f}", best=f"{best:.4f}")
+        if config.patience and epoch + 1 - last_better >= config.patience:
+            break   # converged: no epoch improved by more than min_delta for `patience` epochs
     model.load_state_dict(best_state)
+    epochs_run = len(history["val"])
+    history.update(epochs_run=epochs_run, patience=config.patience, min_delta=config.min_delta,
+                   stopped="patience" if config.patience and epochs_run - last_better >= config.patience else "epochs")
     history.update(best_val=best, best_epoch=best_epoch, seconds=time.perf_counter() - t_start,
                    n_parameters=model.n_parameters(), train_windows=len(train_starts), val_windows=len(val_starts))
     latents = _latents(model, obs, act, traj, val_starts, config)
@@ -224,7 +234,7 @@ def cli_train(args: TrainArgs) -> None:
         options.out = f"runs/{config.room}-{config.actions}-{config.seed}"
     run = train(config, options=options)
     h = run.history
-    print(f"best validation MSE {h['best_val']:.4f} at epoch {h['best_epoch'] + 1} "
+    print(f"best validation MSE {h['best_val']:.4f} at epoch {h['best_epoch']} of {h['epochs_run']} "
           f"(mean image {h['reference']['mean_image']:.4f}, copy o_14 {h['reference']['copy_last']:.4f}); "
           f"{h['seconds']:.0f} s; wrote {run.out}")
 

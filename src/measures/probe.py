@@ -23,7 +23,10 @@ Three tools, none of which is ever used in training:
 
   A model that knows a wall predicts the same with or without the push into it (cf near the
   true o_n's reading, which is above 0 because stopped moves often slide); one that ignores
-  the wall predicts the full move there as on free moves;
+  the wall predicts the full move there as on free moves. In the v = 0 twin every input takes
+  the value it would have for a move of length 0 (:func:`src.learning.data.twin_columns`: a
+  told model's stop flag is 0 there too). The reading measures the part of a prediction that
+  changes with v: a prediction of motion that ignores the size of v cancels with the blur;
 - :func:`loss_shares`: where a trained model's training loss lies (stops, free moves,
   turns), and what knowing the wall would save it;
 - :func:`match_occupancy`: resample windows of one room so that their x-y occupancy matches
@@ -34,12 +37,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from ..learning.data import WINDOW, extra_inputs, window_starts
+from ..learning.data import V_COLUMN, WINDOW, extra_inputs, twin_columns, window_starts
 from ..learning.inference import predict
 from ..learning.step import evaluate
 from ..learning.train import inputs_for
 from ..world.camera import cast, render
 from ..world.moves import STOPPED, middle_walls, outcomes
+from ..world.physics import RADIUS
 from ..world.rooms import WALL_X, as_room
 from ..world.trajectory import Trajectory
 
@@ -49,9 +53,6 @@ GROUPS = ("middle", "outer", "free")
 MIN_MOTION = 1e-2
 """Windows whose commanded move changes the image by less than this (squared norm over the
 768 values) carry no direction to project on, and are left out of the motion fraction."""
-SURFACE_GAP = 0.5
-"""A commanded move towards a *visible* wall is cut this far (px) before the wall's surface,
-where a camera beyond it would see nothing."""
 
 
 def signal_counts(traj: Trajectory, room=None, n: int = WINDOW, lengths=None) -> list[dict]:
@@ -102,13 +103,16 @@ def probe_groups(traj: Trajectory, room=None, n: int = WINDOW, starts=None, stop
 
 def commanded_poses(traj: Trajectory, steps, room=None) -> np.ndarray:
     """Where the moves at ``steps`` would have ended had nothing stopped them: pose + v along
-    the heading, through invisible walls, but cut :data:`SURFACE_GAP` px before a visible one."""
+    the heading, through invisible walls, but no nearer a visible wall than the body's radius
+    (its centre can come no closer; the trajectory's ``meta["radius"]``, else
+    :data:`src.world.physics.RADIUS`)."""
     room = as_room(room if room is not None else traj.meta.get("room", "simple"))
+    radius = float(traj.meta.get("radius", RADIUS))
     steps = np.asarray(steps)
     p = traj.poses[steps].astype(np.float64)
     v = traj.actions[steps, 0].astype(np.float64)
     dist, _ = cast(room, p, fov=1e-9, resolution=1)  # one ray straight ahead, visible walls only
-    reach = np.minimum(v, dist[:, 0] - SURFACE_GAP)
+    reach = np.clip(dist[:, 0] - radius, 0.0, v)
     out = p.copy()
     out[:, 0] += reach * np.cos(p[:, 2])
     out[:, 1] += reach * np.sin(p[:, 2])
@@ -145,13 +149,16 @@ def motion_fraction(pred, last, full, min_motion: float = MIN_MOTION, base=None)
 
 READINGS = ("windows", "pred_mse", "copy_mse", "motion", "motion_used", "cf", "perfect")
 """What :func:`behavioural_test` reports per group: windows, the model's MSE, the MSE of
-repeating o_{n-1}, the motion fraction, the windows it counts, the counterfactual reading and
-the perfect predictor's reading (the true o_n; the same by either reading)."""
+repeating o_{n-1}, the motion fraction, the windows both readings count (those whose
+commanded move changes the image, :data:`MIN_MOTION`), the counterfactual (blur-free) reading
+and the perfect predictor's reading (the true o_n; the same by either reading). A told model
+also gets ``cf_flag``: the blur-free reading with its stop flag kept at 1 in the v = 0 twin
+(an input it never saw in training; reported beside the rule's reading, never judged)."""
 
 
-def behavioural_test(model, traj: Trajectory, config, room=None, starts=None) -> dict:
+def behavioural_test(model, traj: Trajectory, config, room=None, starts=None, groups=GROUPS) -> dict:
     """The behavioural test of one model on the windows of ``traj``, per group of
-    :data:`GROUPS`: :data:`READINGS`.
+    :data:`GROUPS` (or of ``groups`` only; each group is read on its own): :data:`READINGS`.
 
     ``config`` is the :class:`~src.learning.config.TrainConfig` the model was trained with: its
     action condition, seed, window length and extra inputs (stop flags as its own room labels
@@ -163,12 +170,14 @@ def behavioural_test(model, traj: Trajectory, config, room=None, starts=None) ->
     extras = extra_inputs(traj, config.room, stop=config.stop_input, pose=config.pose_input)
     out = {}
     for name, s in probe_groups(traj, room, n, starts).items():
+        if name not in groups:
+            continue
         if len(s) == 0:
             out[name] = dict(windows=0, pred_mse=np.nan, copy_mse=np.nan, motion=np.nan, motion_used=0,
-                             cf=np.nan, perfect=np.nan)
+                             cf=np.nan, perfect=np.nan, **({"cf_flag": np.nan} if config.stop_input else {}))
             continue
         pred = predict(model, traj, s, config.actions, config.seed, n, extras)
-        pred0 = predict(model, traj, s, config.actions, config.seed, n, extras, stop_last=True)
+        pred0 = predict(model, traj, s, config.actions, config.seed, n, extras, twin=twin_columns(config.stop_input))
         target = traj.observations[s + n - 1]
         last = traj.observations[s + n - 2]
         full = render(room, commanded_poses(traj, s + n - 2, room), fog=config.fog, fov=config.fov_rad)
@@ -177,6 +186,9 @@ def behavioural_test(model, traj: Trajectory, config, room=None, starts=None) ->
                          copy_mse=float(((last - target) ** 2).mean()), motion=mf["fraction"],
                          motion_used=mf["used"], cf=motion_fraction(pred, last, full, base=pred0)["fraction"],
                          perfect=motion_fraction(target, last, full)["fraction"])
+        if config.stop_input:
+            flag_on = predict(model, traj, s, config.actions, config.seed, n, extras, twin=(V_COLUMN,))
+            out[name]["cf_flag"] = motion_fraction(pred, last, full, base=flag_on)["fraction"]
     return out
 
 
@@ -200,7 +212,7 @@ def loss_shares(model, traj: Trajectory, config, starts=None) -> dict:
     starts = np.asarray(starts)
     obs, act = inputs_for(config, traj)
     per = evaluate(model, obs, act, starts, n, config.target)[1].astype(np.float64)
-    per0 = evaluate(model, obs, act, starts, n, config.target, stop_last=True)[1].astype(np.float64)
+    per0 = evaluate(model, obs, act, starts, n, config.target, twin=twin_columns(config.stop_input))[1].astype(np.float64)
     last = starts + n - 2
     o = outcomes(traj, last, config.room)
     turn = traj.actions[last, 1] != 0
@@ -242,5 +254,5 @@ def match_occupancy(poses, target_poses, bins: int = 10, size: float = 200.0, se
     return idx, float(tgt[src == 0].sum())
 
 
-__all__ = ["GROUPS", "MIN_MOTION", "SURFACE_GAP", "READINGS", "SHARE_GROUPS", "signal_counts", "probe_groups",
+__all__ = ["GROUPS", "MIN_MOTION", "READINGS", "SHARE_GROUPS", "signal_counts", "probe_groups",
            "commanded_poses", "motion_fraction", "behavioural_test", "loss_shares", "occupancy", "match_occupancy"]

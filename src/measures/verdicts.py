@@ -130,28 +130,37 @@ def collapsed(rows, setting: str) -> list[dict]:
                   key=lambda r: (r["room"], r["actions"], r["seed"]))
 
 
-def wall_verdict(ok: bool | None, specific: list[bool]) -> str:
-    """The words of the behavioural verdict: ``ok`` from :func:`knows_wall` with real actions,
-    ``specific`` whether each control's real-minus-control difference is below 0."""
-    if ok is None:
-        return "unclear (too few seeds)"
-    if not ok:
-        return "does not know the wall"
-    if specific and not all(specific):
-        return "lower than the simple model's, but not through the actions (see the controls)"
-    return "KNOWS THE WALL"
-
-
 def replicated(rows, setting: str, seeds: tuple[int, int]) -> tuple[bool | None, list[float]]:
-    """A pre-registered replication: :func:`knows_wall` on the seeds ``lo..hi`` of ``setting`` alone."""
+    """A pre-registered replication (of the motion-fraction rule, as it was registered):
+    :func:`knows_wall` on the seeds ``lo..hi`` of ``setting`` alone."""
     lo, hi = seeds
     part = [r for r in rows if r.get("setting") != setting or lo <= r["seed"] <= hi]
     return knows_wall(part, setting)
 
 
-__all__ = ["COLLAPSE", "PRECONDITION", "by_seed", "ratio", "perfect_ratio", "predicts_motion", "knows_wall_cf",
-           "cf_action_specific", "rung_passes", "prize", "replicated_cf", "claim_flat", "claim_similar", "claim_through_actions", "attribute_lean", "lean",
-           "knows_wall", "action_specific", "wall_specific", "collapsed", "wall_verdict", "replicated", "values"]
+# --- the words of every verdict ------------------------------------------------------------
+
+PASSES = "passes"
+FAILS = "fails"
+UNCLEAR = "unclear"
+NO_PRECONDITION = "cannot be judged: precondition"
+MIN_SEEDS = 3
+"""A verdict over seeds needs at least this many usable seeds; with fewer it cannot be judged."""
+
+
+def too_few_seeds(k: int) -> str:
+    """The verdict of a test left with ``k`` < :data:`MIN_SEEDS` usable seeds."""
+    return f"cannot be judged: {k} seed{'' if k == 1 else 's'}"
+
+
+VOCABULARY = (PASSES, FAILS, UNCLEAR, NO_PRECONDITION, "cannot be judged: k seeds")
+"""The one vocabulary of the project's verdicts (tables, summaries, chapters, README): a test
+*passes* or *fails* by its rule; it *cannot be judged* when its precondition fails (a model that
+predicts no move cannot show where a wall stops one) or when fewer than :data:`MIN_SEEDS` seeds
+are usable; *unclear* when the rule cannot be evaluated for another reason (a run missing, no
+value). The paper's claims are said to hold or not (:data:`CLAIM`), in the same sense."""
+CLAIM = {True: "holds", False: "does not hold", None: "cannot be judged"}
+"""A claim of the paper under its rule: the claim-form of passes / fails / cannot be judged."""
 
 
 # --- the blur-free reading (counterfactual): the ladder and every setting -----------------
@@ -159,6 +168,9 @@ __all__ = ["COLLAPSE", "PRECONDITION", "by_seed", "ratio", "perfect_ratio", "pre
 PRECONDITION = 0.5
 """A model predicts forward moves when its counterfactual reading on free moves is at least
 this fraction of the perfect predictor's (the true o_n's) on the same windows."""
+TWINS = ("invisible_wall", "simple")
+"""The two models of a setting: the one that could learn the wall and its control, trained
+alike in a room that looks the same and has no middle wall."""
 
 
 def by_seed(rows, key, **fields) -> dict:
@@ -171,10 +183,18 @@ def ratio(rows, setting: str, room: str, actions: str = "real", reading: str = "
     """``{seed: reading at invisible-wall stops / reading on free moves}`` of one model: about 1
     for a model that ignores the wall, the perfect predictor's ratio for one that knows it.
     Scale-free: a model that predicts only part of every move (blurry, timid) keeps its ratio.
-    Left out where the free-move reading is not above 0."""
+    Only seeds whose free-move reading is above 0 have a ratio; :func:`dropped_seeds` names
+    the others."""
     mid = by_seed(rows, f"{reading}_middle", setting=setting, room=room, actions=actions)
     free = by_seed(rows, f"{reading}_free", setting=setting, room=room, actions=actions)
     return {s: mid[s] / free[s] for s in sorted(set(mid) & set(free)) if free[s] > 0}
+
+
+def dropped_seeds(rows, setting: str, room: str, actions: str = "real", reading: str = "cf") -> list[int]:
+    """Seeds of one model that have a row but no ratio (their free-move reading is not above 0,
+    or a reading is missing): the test cannot use them, and every table names them."""
+    seeds = {r["seed"] for r in select(rows, setting=setting, room=room, actions=actions)}
+    return sorted(seeds - set(ratio(rows, setting, room, actions, reading)))
 
 
 def perfect_ratio(rows, setting: str) -> dict:
@@ -183,28 +203,75 @@ def perfect_ratio(rows, setting: str) -> dict:
     return ratio(rows, setting, "invisible_wall", "real", reading="perfect")
 
 
-def predicts_motion(rows, setting: str, actions: str = "real") -> dict:
-    """The precondition: does the invisible_wall model predict what a free forward move does?
-    ``ok`` when the mean of its counterfactual reading on free moves is at least
-    :data:`PRECONDITION` times the perfect predictor's."""
-    cf = list(by_seed(rows, "cf_free", setting=setting, room="invisible_wall", actions=actions).values())
-    perfect = list(by_seed(rows, "perfect_free", setting=setting, room="invisible_wall", actions=actions).values())
+def predicts_motion(rows, setting: str, actions: str = "real", room: str = "invisible_wall") -> dict:
+    """The precondition for one model: does it predict what a free forward move does? ``ok``
+    when the mean of its counterfactual reading on free moves is at least :data:`PRECONDITION`
+    times the perfect predictor's (None with no rows)."""
+    cf = list(by_seed(rows, "cf_free", setting=setting, room=room, actions=actions).values())
+    perfect = list(by_seed(rows, "perfect_free", setting=setting, room=room, actions=actions).values())
     m, mp = interval(cf)[0], interval(perfect)[0]
     ok = None if not cf or not perfect else bool(m >= PRECONDITION * mp)
     return {"ok": ok, "cf": cf, "perfect": perfect}
 
 
+def precondition(rows, setting: str, actions: str = "real") -> dict:
+    """The precondition on both twins: ``ok`` only when both models predict free moves
+    (:func:`predicts_motion`); False when either fails; None while a twin has no rows.
+    ``twins`` holds each model's reading."""
+    twins = {room: predicts_motion(rows, setting, actions, room) for room in TWINS}
+    oks = [t["ok"] for t in twins.values()]
+    ok = False if False in oks else None if None in oks else True
+    return {"ok": ok, "twins": twins}
+
+
 def knows_wall_cf(rows, setting: str, actions: str = "real") -> dict:
-    """The scale-free verdict: the invisible_wall model knows the wall when its stop-to-free
-    ratio lies at most halfway between the simple model's and the perfect predictor's,
-    paired by seed: d_s = ratio_iw - (ratio_simple + ratio_perfect) / 2, and the 95 % interval
-    of d below 0. ``vs_simple``: ratio_iw - ratio_simple, paired by seed."""
+    """The scale-free rule (pre-registered): the invisible_wall model holds back at the wall
+    when its stop-to-free ratio lies at most halfway between the simple model's and the perfect
+    predictor's, paired by seed,
+
+        d_s = ratio_iw,s - (ratio_simple,s + ratio_perfect,s) / 2,
+
+    with the 95 % t-interval of d below 0 (``ok``; None with fewer than two seeds). ``seeds``: the
+    seeds all three ratios exist for. ``vs_simple`` (ratio_iw - ratio_simple) is a secondary
+    statistic: shown, labelled secondary, never judged."""
     iw, sm, pf = ratio(rows, setting, "invisible_wall", actions), ratio(rows, setting, "simple", actions), \
         perfect_ratio(rows, setting)
     seeds = sorted(set(iw) & set(sm) & set(pf))
     d = [iw[s] - (sm[s] + pf[s]) / 2 for s in seeds]
-    return {"ok": below_zero(d), "d": d, "vs_simple": [iw[s] - sm[s] for s in seeds], "iw": [iw[s] for s in seeds],
-            "simple": [sm[s] for s in seeds], "perfect": [pf[s] for s in seeds]}
+    return {"ok": below_zero(d), "d": d, "seeds": seeds, "vs_simple": [iw[s] - sm[s] for s in seeds],
+            "iw": [iw[s] for s in seeds], "simple": [sm[s] for s in seeds], "perfect": [pf[s] for s in seeds]}
+
+
+def wall_test(rows, setting: str, actions: str = "real") -> dict:
+    """The behavioural verdict of one setting, in :data:`VOCABULARY`, in the order it is decided:
+
+    1. the precondition on both twins (:func:`precondition`): if either model predicts less
+       than half of a free move, :data:`NO_PRECONDITION`;
+    2. the usable seeds: a seed is dropped when either model's free-move reading is not above
+       0 (no ratio; :func:`dropped_seeds` names them); fewer than :data:`MIN_SEEDS` left:
+       :func:`too_few_seeds`;
+    3. the rule (:func:`knows_wall_cf`): :data:`PASSES` when the interval of d lies below 0,
+       else :data:`FAILS`.
+
+    ``verdict`` is None when the setting has no rows under ``actions``. Also returns
+    ``precondition``, ``dropped`` ({room: seeds}) and the rule's numbers (``rule``)."""
+    pre, k = precondition(rows, setting, actions), knows_wall_cf(rows, setting, actions)
+    dropped = {room: dropped_seeds(rows, setting, room, actions) for room in TWINS}
+    out = {"precondition": pre, "dropped": dropped, "rule": k}
+    if not select(rows, setting=setting, actions=actions):
+        return dict(out, verdict=None)
+    if pre["ok"] is False:
+        return dict(out, verdict=NO_PRECONDITION)
+    if pre["ok"] is None:
+        return dict(out, verdict=UNCLEAR)
+    if len(k["seeds"]) < MIN_SEEDS:
+        return dict(out, verdict=too_few_seeds(len(k["seeds"])))
+    return dict(out, verdict=PASSES if k["ok"] else FAILS)
+
+
+def rung_passes(rows, setting: str) -> str | None:
+    """The verdict of a rung (or any setting) with real actions: :func:`wall_test`'s words."""
+    return wall_test(rows, setting)["verdict"]
 
 
 def cf_action_specific(rows, setting: str, control: str) -> list[float]:
@@ -216,28 +283,52 @@ def cf_action_specific(rows, setting: str, control: str) -> list[float]:
     return action_specific(rows, setting, control, key="cf_middle")
 
 
-def rung_passes(rows, setting: str) -> bool | None:
-    """A rung (or any setting) passes when its models predict free moves and know the wall
-    (:func:`predicts_motion` and :func:`knows_wall_cf`, real actions)."""
-    pre, knows = predicts_motion(rows, setting)["ok"], knows_wall_cf(rows, setting)["ok"]
-    if pre is None or knows is None:
-        return None
-    return pre and knows
-
-
 def prize(rows, setting: str, label_free: bool) -> dict:
-    """The prize, for a label-free setting: :func:`rung_passes` with real actions, and the
-    real-minus-control difference of :func:`cf_action_specific` below 0 for both shuffled and
-    zero actions. ``ok`` is None while a control is missing."""
+    """The prize, for a label-free setting: its :func:`wall_test` passes with real actions, and
+    the real-minus-control difference of :func:`cf_action_specific` lies below 0 (95 %
+    interval) for both shuffled and zero actions. ``verdict``: PASSES when all three hold;
+    FAILS for a privileged setting, or when the rung fails or a control does not lie below 0;
+    the rung's own "cannot be judged" when it cannot be; UNCLEAR while a control is missing.
+    ``ok`` is the verdict as True / False / None."""
     controls = {c: cf_action_specific(rows, setting, c) for c in ("shuffled", "zero")}
     specific = {c: below_zero(d) for c, d in controls.items()}
     passes = rung_passes(rows, setting)
-    ok = None if (passes is None or None in specific.values()) else bool(label_free and passes and all(specific.values()))
-    return {"ok": ok, "passes": passes, "controls": controls, "specific": specific}
+    if not label_free or passes == FAILS:
+        verdict = FAILS
+    elif passes != PASSES:
+        verdict = passes if passes is not None else UNCLEAR
+    elif None in specific.values():
+        verdict = UNCLEAR
+    else:
+        verdict = PASSES if all(specific.values()) else FAILS
+    ok = {PASSES: True, FAILS: False}.get(verdict)
+    return {"ok": ok, "verdict": verdict, "passes": passes, "controls": controls, "specific": specific}
 
 
-def replicated_cf(rows, setting: str, seeds: tuple[int, int]) -> bool | None:
+def replicated_cf(rows, setting: str, seeds: tuple[int, int]) -> dict:
     """A pre-registered replication of the prize on the seeds ``lo..hi`` of ``setting`` alone:
-    :func:`prize` holds on those seeds."""
+    :func:`prize` on those seeds."""
     lo, hi = seeds
-    return prize([r for r in rows if r.get("setting") != setting or lo <= r["seed"] <= hi], setting, True)["ok"]
+    return prize([r for r in rows if r.get("setting") != setting or lo <= r["seed"] <= hi], setting, True)
+
+
+def still_improving(row) -> bool:
+    """Was the run still improving when training ended? True when it ran to its last epoch
+    without early stopping and its best validation epoch was that last one (``best_epoch``
+    counted from 1, ``epochs_run``, ``stopped`` as :func:`src.learning.train.train` records
+    them in its history and the investigation copies into its rows)."""
+    return row.get("stopped") != "patience" and row.get("best_epoch") == row.get("epochs_run")
+
+
+def improving_runs(rows, setting: str) -> list[dict]:
+    """Runs of ``setting`` that were still improving (:func:`still_improving`), in a fixed order."""
+    return sorted((r for r in select(rows, setting=setting) if "best_epoch" in r and still_improving(r)),
+                  key=lambda r: (r["room"], r["actions"], r["seed"]))
+
+
+__all__ = ["COLLAPSE", "PRECONDITION", "TWINS", "MIN_SEEDS", "VOCABULARY", "CLAIM", "PASSES", "FAILS", "UNCLEAR",
+           "NO_PRECONDITION", "too_few_seeds", "by_seed", "ratio", "dropped_seeds", "perfect_ratio", "predicts_motion",
+           "precondition", "knows_wall_cf", "wall_test", "cf_action_specific", "rung_passes", "prize", "replicated_cf",
+           "still_improving", "improving_runs", "claim_flat", "claim_similar", "claim_through_actions",
+           "attribute_lean", "lean", "knows_wall", "action_specific", "wall_specific", "collapsed", "replicated",
+           "values"]

@@ -1,0 +1,101 @@
+"""Measuring one run of the investigation (book chapter "The invisible wall under the
+microscope"): the row of ``probe.csv`` it gives, on the held-out probe walk of its seed.
+
+A row holds the run's losses, every metric of its validation latents (:mod:`src.measures.metrics`),
+when and why its training ended (:data:`HISTORY_KEYS`), and the behavioural test
+(:func:`src.measures.probe.behavioural_test`) on the probe walk of its own policy, on the random
+walk too for another policy, and for a privileged run on its own training windows.
+"""
+from __future__ import annotations
+
+import functools
+
+from ..learning.data import window_starts
+from ..learning.train import collect_for, validation_latents
+from ..measures.metrics import all_metrics
+from ..measures.probe import GROUPS, READINGS, behavioural_test
+from ..world.camera import FOV
+from ..world.trajectory import collect
+from .settings import POSITIVE, PROBE_SEED, PROBE_STEPS
+
+
+@functools.lru_cache(maxsize=4)
+def probe_trajectory(seed: int, steps: int = PROBE_STEPS, fog: float | None = None, fov: float = FOV,
+                     policy: str = "random"):
+    """The held-out probe walk of ``policy`` (default: the paper's random one), rendered with the
+    camera the model was trained on: ``collect("invisible_wall", steps, PROBE_SEED + seed)``."""
+    return collect("invisible_wall", steps, PROBE_SEED + seed, policy=policy, fog=fog, fov=fov)
+
+
+def measure(label: str, run, probe_steps: int) -> dict:
+    """One row of ``probe.csv``: the run's losses, every metric of its validation latents, and
+    the behavioural test on the probe walk (and, for a positive control, on its own
+    training windows)."""
+    config, lat = run.config, validation_latents(run)
+    row = dict(setting=label, room=config.room, actions=config.actions, seed=config.seed, steps=config.steps,
+               state_dim=config.state_dim, best_val=run.history["best_val"],
+               copy_last=run.history["reference"]["copy_last"], seconds=run.history["seconds"], source="")
+    row.update(all_metrics(lat["z"], lat["poses"], config.room, seed=config.seed))
+    row.update(history_fields(run.history))
+    row.update(probe_row(label, run, probe_steps))
+    return row
+
+
+TRAIN_READINGS = ("motion", "windows", "pred_mse", "copy_mse", "cf")
+"""What a privileged run's row keeps of the behavioural test on its own training windows."""
+HISTORY_KEYS = ("best_epoch", "epochs_run", "stopped")
+"""What a row keeps of its run's history: when training ended and why (a run whose best epoch is
+its last, with no early stop, was still improving: :func:`src.measures.verdicts.still_improving`)."""
+
+
+def history_fields(history: dict) -> dict:
+    """:data:`HISTORY_KEYS` of a run's history (a run trained before early stopping existed ran
+    all its epochs: ``stopped`` is "epochs")."""
+    return {"best_epoch": history["best_epoch"], "epochs_run": history.get("epochs_run", len(history["val"])),
+            "stopped": history.get("stopped", "epochs")}
+
+
+def _readings(bt: dict, prefix: str = "", keys=READINGS) -> dict:
+    """The cells of a behavioural test's groups: ``{prefix}{reading}_{group}``."""
+    return {f"{prefix}{k}_{g}": v[k] for g, v in bt.items() for k in keys + ("cf_flag",) if k in v}
+
+
+def probe_row(label: str, run, probe_steps: int, groups=GROUPS) -> dict:
+    """The behavioural test of one run (of ``groups`` only, to upgrade an older row) on the probe
+    walk of its own policy; a run trained on another policy than the random one is read on the
+    random probe walk too (cells ``random_*``); a privileged run also on its own training
+    windows (``train_*``: did it fit the very windows it was told about?)."""
+    config = run.config
+    walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad, config.policy)
+    row = _readings(behavioural_test(run.model, walk, config, "invisible_wall", groups=groups))
+    if config.policy != "random":
+        walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad)
+        row.update(_readings(behavioural_test(run.model, walk, config, "invisible_wall", groups=groups), "random_"))
+    if label in POSITIVE or config.privileged:
+        traj = collect_for(config)
+        own = behavioural_test(run.model, traj, config, config.room, starts=window_starts(len(traj), config.n)[0],
+                               groups=groups)
+        row.update(_readings(own, "train_", TRAIN_READINGS))
+    return row
+
+
+def upgrade(label: str, run, old: dict, probe_steps: int) -> dict:
+    """A row measured by probe version 2, brought to :data:`PROBE_VERSION` from the run's weights
+    without measuring again what did not change (its metrics, and the groups whose reading is
+    the same): the history fields; the visible-wall group (its full-move image now stops one
+    body radius from the wall); every group of a told run (its v = 0 twin now has the stop flag
+    off) and of a run trained on another policy (now read on its own policy's walk, the random
+    walk's readings kept as ``random_*``). The same cells as :func:`measure` would give."""
+    row = {k: v for k, v in old.items() if k not in ("identity", "probe_version")}
+    row.update(history_fields(run.history))
+    config = run.config
+    if config.policy != "random":   # its readings until now were those of the random walk
+        row.update({f"random_{k}_{g}": old[f"{k}_{g}"] for g in GROUPS for k in READINGS if f"{k}_{g}" in old})
+    row.update(probe_row(label, run, probe_steps, GROUPS if config.stop_input else ("outer",)))
+    if config.policy != "random" and not config.stop_input:   # the other groups on its own policy's walk
+        walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad, config.policy)
+        row.update(_readings(behavioural_test(run.model, walk, config, "invisible_wall", groups=("middle", "free"))))
+    return row
+
+
+__all__ = ["probe_trajectory", "measure", "probe_row", "upgrade", "history_fields", "HISTORY_KEYS", "TRAIN_READINGS"]
