@@ -5,6 +5,7 @@ import torch
 
 from src.errors import InputError
 from src.learning.explore import _Agent, explore, explore_walk
+from src.learning.data import twin_columns
 from src.learning.inference import predict
 from src.learning.model import ModelConfig, PredictiveModel
 from src.learning.rollout import predict_rollout, rollout_loss
@@ -12,6 +13,7 @@ from src.learning.step import tensors, window_loss
 from src.world.trajectory import collect
 
 N = 15
+STOP_ALL = twin_columns(False)  # a label-free model's twin: v = 0
 
 
 def same_kinds(a, b) -> bool:
@@ -42,7 +44,7 @@ def test_a_rollout_of_one_step_is_the_one_step_loss(walk, kw):
     many = predict_rollout(m, walk, s, 5)
     assert many.shape == (len(s), 5, 3, 256)
     np.testing.assert_array_equal(many[:, 0], predict(m, walk, s))
-    np.testing.assert_array_equal(predict_rollout(m, walk, s, 5, stop_all=True)[:, 0], predict(m, walk, s, stop_last=True))
+    np.testing.assert_array_equal(predict_rollout(m, walk, s, 5, twin=(0,))[:, 0], predict(m, walk, s, twin=(0,)))
 
 
 def test_the_rollout_reads_no_frame_after_the_inputs_and_every_action(walk):
@@ -60,8 +62,8 @@ def test_the_rollout_reads_no_frame_after_the_inputs_and_every_action(walk):
         moved = predict_rollout(m, pushed, s, k)
         np.testing.assert_array_equal(moved[:, 0], base[:, 0])
         assert np.abs(moved[:, 1] - base[:, 1]).max() > 0, "step 2 reads its own action"
-        still = predict_rollout(m, walk, s, k, stop_all=True)
-        np.testing.assert_array_equal(predict_rollout(m, pushed, s, k, stop_all=True), still), "stop_all: every v is 0"
+        still = predict_rollout(m, walk, s, k, twin=STOP_ALL)
+        np.testing.assert_array_equal(predict_rollout(m, pushed, s, k, twin=STOP_ALL), still), "stop_all: every v is 0"
         assert np.abs(still[:, 1:] - base[:, 1:]).max() > 0
 
 

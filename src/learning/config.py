@@ -13,9 +13,10 @@ from dataclasses import asdict, dataclass, fields
 from ..errors import InputError
 from ..options import arg
 from ..world.policy import POLICIES
-from ..world.rooms import ROOM_NAMES
+from ..world.rooms import ROOM_NAMES, stripe_width
 from .data import CONDITIONS, EXTRA_INPUTS, WINDOW, window_starts
-from .model import TARGETS, ModelConfig
+from .explore import FORMS
+from .model import DECODERS, TARGETS, WARP_RANGE, ModelConfig
 
 WEIGHTINGS = ("uniform", "surprise", "bumps", "change", "moves", "moves-bumps")
 """Per-window loss weights (``src.learning.train``): ``surprise``, ``change`` and ``moves`` are
@@ -33,7 +34,7 @@ class TrainConfig:
     actions: str = arg("real", "action condition: real, zero (no actions) or shuffled", choices=CONDITIONS)
     seed: int = arg(0, "one seed for the data, the initial weights, the batch order and the shuffle")
     steps: int = arg(10_000, "length of the random trajectory (paper: 10,000)")
-    policy: str = arg("random", "random (the paper's) or runs (persistent forward runs)", choices=POLICIES)
+    policy: str = arg("random", "random (the paper's), runs (persistent forward runs), or curious exploration, label-free: surprise (repeat a surprising action) or disagreement (the action an ensemble disagrees on most)", choices=POLICIES + FORMS)
     fog: float | None = arg(None, "distance shading of the camera, range in px, or none (paper: none)")
     fov: float = arg(90.0, "the camera's field of view in degrees (paper: 90; 360 is panoramic, so that one image fixes the position)")
     n: int = arg(WINDOW, "window length: n - 1 inputs and a target (paper: 15)")
@@ -55,11 +56,21 @@ class TrainConfig:
     examples: int = arg(6, "validation windows whose images are stored for the paper's Fig. 3")
     patience: int = arg(0, "early stopping: stop once the validation loss has not improved by more than min_delta for this many epochs (0: train all epochs)")
     min_delta: float = arg(1e-3, "with patience: an epoch improves when its validation loss is below (1 - min_delta) times the best so far")
+    decoder: str = arg("paint", "paint (the paper's: a deconvolution paints o_n from the state) or warp (the state gives a 1-D displacement field that resamples o_{n-1}, plus a colour residual)", choices=DECODERS)
+    warp_range: float | None = arg(None, "largest displacement of the warp decoder's field, px (none: by camera, 16 below 360 degrees, 72 panoramic)")
+    sticky: bool = arg(False, "embodiment: sticky walls, a move into a wall ends where the body touches it and never slides")
+    texture: float = arg(0.0, "embodiment: the walls painted in stripes this many px wide, two shades of each wall's colour (0: flat colours, the paper's)")
+    rollout: int = arg(1, "open-loop prediction: after o_{n-1} the model gets k - 1 more actions and no frames and predicts each next image from its own (loss: the mean over the k images; 1: one step, the paper's)")
 
     def model_config(self) -> ModelConfig:
         extra = EXTRA_INPUTS["stop"] * self.stop_input + EXTRA_INPUTS["pose"] * self.pose_input
+        warp = {}
+        if self.decoder == "warp":
+            panoramic = self.fov == PANORAMIC
+            warp = dict(decoder="warp", circular=panoramic,
+                        warp_range=self.warp_range or WARP_RANGE["panoramic" if panoramic else "narrow"])
         return ModelConfig(code_dim=self.code_dim, state_dim=self.state_dim, target=self.target, extra_dim=extra,
-                           head=self.head, change_head=self.change_head > 0, skip=self.skip)
+                           head=self.head, change_head=self.change_head > 0, skip=self.skip, **warp)
 
     @property
     def fov_rad(self) -> float:
@@ -94,7 +105,18 @@ class TrainConfig:
             raise InputError("head and change_head must be >= 0")
         if self.skip and self.target != "next":
             raise InputError("skip predicts the change added to o_{n-1}: use it with target 'next'")
-        window_starts(self.steps, self.n)  # n >= 2 and long enough for both splits
+        if self.decoder not in DECODERS or self.policy not in POLICIES + FORMS:
+            raise InputError(f"decoder must be one of {DECODERS} and policy one of {POLICIES + FORMS}")
+        if self.decoder == "warp" and (self.skip or self.target != "next"):
+            raise InputError("the warp decoder predicts o_n from o_{n-1} itself: use it with target 'next' and no skip")
+        if self.warp_range is not None and not self.warp_range > 0:
+            raise InputError(f"warp_range must be a positive number of px or none, got {self.warp_range}")
+        stripe_width(self.texture)
+        if isinstance(self.rollout, bool) or not isinstance(self.rollout, int) or self.rollout < 1:
+            raise InputError(f"rollout must be a whole number of steps >= 1, got {self.rollout!r}")
+        if self.rollout > 1 and self.target != "next":
+            raise InputError("a rollout feeds its predicted images back: use it with target 'next'")
+        window_starts(self.steps, self.n + self.rollout - 1)  # n >= 2 and long enough for both splits
 
     @classmethod
     def from_dict(cls, d: dict) -> "TrainConfig":
@@ -109,7 +131,7 @@ class RunOptions:
     """How a run is written and shown; none of it changes the result."""
 
     device: str = arg("auto", "auto, cpu or cuda", choices=("auto", "cpu", "cuda"))
-    data: str = arg("", "train on this trajectory file (from `collect`) instead of collecting; it must match room, steps, seed, policy and fog")
+    data: str = arg("", "train on this trajectory file (from `collect`) instead of collecting; it must match room, steps, seed, policy, fog, camera and body (sticky, texture)")
     out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none")
     overwrite: bool = arg(False, "replace an output folder that holds another run")
     progress: bool = arg(False, "show a progress bar")

@@ -13,8 +13,10 @@ steps of the MSE of p_j against o_{s+n-2+j}:
 
     L = (1 / k) sum_j |p_j - o_{s+n-2+j}|^2 / 768.
 
-With k = 1 it is the one-step loss exactly. ``stop_all=True`` sets v to 0 in every action from
-the last input's on: the blur-free twin of a k-step prediction.
+With k = 1 it is the one-step loss exactly. ``twin``: input columns set to 0 in every action
+from the last input's on; with :func:`src.learning.data.twin_columns` (v, and a told model's
+stop flag) it is the blur-free "stop all" twin of a k-step prediction: every v of the rollout 0
+(the twin of the one-step reading, :func:`src.learning.step.window_loss`, at k = 1).
 """
 from __future__ import annotations
 
@@ -26,7 +28,7 @@ from .data import CONDITIONS, WINDOW
 from .step import tensors, window_index
 
 
-def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, stop_all: bool = False):
+def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, twin=()):
     """The k-step open-loop loss of the rollout windows ``starts`` (see the module docstring).
 
     ``obs`` (T, 3, R) and ``act`` (T, 2 + extra) as :func:`src.learning.step.tensors` gives
@@ -41,9 +43,9 @@ def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, s
     frames, inputs, _ = window_index(starts, n)
     codes = model.encoder(obs[torch.as_tensor(frames, device=dev)])[torch.as_tensor(inputs, device=dev)]  # (W, n-1, code)
     x = act[torch.as_tensor(starts[:, None] + np.arange(n - 1)[None, :], device=dev)]  # (W, n-1, 2 + extra)
-    if stop_all:
+    if twin:
         x = x.clone()
-        x[:, -1, 0] = 0.0
+        x[:, -1, list(twin)] = 0.0  # the twin: the last input's v (and what goes with it) set to 0
     _, (h, c) = model.lstm(torch.cat([codes, x], dim=-1))  # (1, W, state) each
     z_first = h[0]
     last = obs[torch.as_tensor(starts + n - 2, device=dev)]  # (W, 3, R): o_{n-1}
@@ -55,9 +57,9 @@ def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, s
         preds.append(pred)
         if j < k - 1:
             a = act[torch.as_tensor(starts + n - 1 + j, device=dev)]  # (W, 2 + extra): the action after it
-            if stop_all:
+            if twin:
                 a = a.clone()
-                a[:, 0] = 0.0
+                a[:, list(twin)] = 0.0
             step_in = torch.cat([model.encoder(pred), a], dim=-1)[:, None]  # (W, 1, code + 2 + extra)
             _, (h, c) = model.lstm(step_in, (h, c))
             last = pred
@@ -66,13 +68,13 @@ def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, s
 
 
 @torch.no_grad()
-def evaluate_rollout(model, obs, act, starts, n: int, k: int, chunk: int = 512, stop_all: bool = False):
+def evaluate_rollout(model, obs, act, starts, n: int, k: int, chunk: int = 512, twin=()):
     """Mean k-step loss, per-window losses (W,) and predictions (W, k, 3, R) of ``starts``."""
     model.eval()
     per, preds = [], []
     starts = np.asarray(starts)
     for i in range(0, len(starts), chunk):
-        p, _, pred = rollout_loss(model, obs, act, starts[i:i + chunk], n, k, reduce=False, stop_all=stop_all)
+        p, _, pred = rollout_loss(model, obs, act, starts[i:i + chunk], n, k, reduce=False, twin=twin)
         per.append(p)
         preds.append(pred)
     model.train()
@@ -82,11 +84,12 @@ def evaluate_rollout(model, obs, act, starts, n: int, k: int, chunk: int = 512, 
 
 @torch.no_grad()
 def predict_rollout(model, trajectory, starts, k: int, actions: str = "real", seed: int = 0, n: int = WINDOW,
-                    extras=None, stop_all: bool = False) -> np.ndarray:
+                    extras=None, twin=()) -> np.ndarray:
     """The k-step open-loop predictions (W, k, 3, R) as numpy of the windows ``starts`` of
-    ``trajectory``: p_j predicts o_{s+n-2+j}. ``stop_all=True``: every action from the last
-    input's on has v = 0 (the blur-free twin). Step 1 equals
-    :func:`src.learning.inference.predict`."""
+    ``trajectory``: p_j predicts o_{s+n-2+j}. ``twin``: input columns set to 0 in every action
+    from the last input's on; ``twin=twin_columns(config.stop_input)`` is the blur-free "stop
+    all" twin (every action of the rollout a move of length 0). Step 1 equals
+    :func:`src.learning.inference.predict` with the same ``twin``."""
     if actions not in CONDITIONS:
         raise InputError(f"unknown action condition {actions!r}; choose one of: {', '.join(CONDITIONS)}")
     if model.cfg.target != "next":
@@ -96,7 +99,7 @@ def predict_rollout(model, trajectory, starts, k: int, actions: str = "real", se
         raise InputError(f"a rollout of k = {k} from window {int(starts.max())} runs past the trajectory's end")
     device = next(model.parameters()).device
     obs, act = tensors(trajectory, actions, seed, device, extras)
-    return evaluate_rollout(model, obs, act, starts, n, k, stop_all=stop_all)[2].cpu().numpy()
+    return evaluate_rollout(model, obs, act, starts, n, k, twin=twin)[2].cpu().numpy()
 
 
 __all__ = ["rollout_loss", "evaluate_rollout", "predict_rollout"]

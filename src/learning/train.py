@@ -9,6 +9,13 @@ validation alike. Each batch is made of runs of consecutive windows, and each of
 is encoded once (``src.learning.step``). Runs are shuffled every epoch; the frames inside a run stay
 in order.
 
+Options of issue 17 (each off by default, so a run without them is what it was): the warp
+decoder (``decoder="warp"``, :mod:`src.learning.model`), sticky or textured walls (the body,
+:mod:`src.world.physics`, :mod:`src.world.texture`), curious policies (:mod:`src.learning.explore`)
+and open-loop prediction (``rollout = k > 1``: training windows of n + k - 1 frames, the loss
+the mean over the k predicted images, :mod:`src.learning.rollout`; the validation loss that picks
+the best epoch stays the one-step prediction's, and ``history["val_rollout"]`` holds the k-step one).
+
 Seeding. One seed sets the data (``collect(room, steps, seed)``), the weights
 (``torch.manual_seed``), the order of the runs and the ``shuffled`` permutation. The same
 seed and thread count on the CPU give identical losses.
@@ -24,11 +31,13 @@ import torch
 
 from ..errors import InputError
 from ..world.moves import outcomes
-from ..world.rooms import Room, as_room
+from ..world.rooms import Room, as_room, stripe_width
 from ..world.trajectory import Trajectory, collect
 from .config import RunOptions, TrainArgs, TrainConfig
 from .data import extra_inputs, window_starts
+from .explore import FORMS, explore
 from .model import PredictiveModel
+from .rollout import evaluate_rollout, rollout_loss
 from .runs import Run, check_out, save_run
 from .step import evaluate, make_batches, reference_losses, tensors, window_loss
 
@@ -68,10 +77,19 @@ def lr_factor(config: TrainConfig, epoch: int) -> float:
 
 
 def collect_for(config: TrainConfig, room: Room | None = None) -> Trajectory:
-    """The trajectory ``config`` trains on: its room, steps, seed, policy, fog and camera.
+    """The trajectory ``config`` trains on: its room, steps, seed, policy, fog, camera and body
+    (sticky walls, the walls' texture). A curious policy (:data:`src.learning.explore.FORMS`)
+    walks in rounds with its own models, of ``config``'s architecture without extra inputs,
+    its windows weighted as ``weighting="moves"`` does when the config does.
     ``room``: the config's room already built (``as_room(config.room)``), so it is built once."""
-    return collect(config.room if room is None else room, config.steps, config.seed, config.policy, config.fog,
-                   fov=config.fov_rad)
+    room = config.room if room is None else room
+    if config.policy in FORMS:
+        return explore(room, config.steps, config.seed, config.policy, fog=config.fog, fov=config.fov_rad,
+                       sticky=config.sticky, texture=config.texture, model_config=config.model_config(),
+                       threads=config.threads, n=config.n,
+                       move_weight=MOVE_WEIGHT if config.weighting in ("moves", "moves-bumps") else 1.0)
+    return collect(room, config.steps, config.seed, config.policy, config.fog, fov=config.fov_rad,
+                   sticky=config.sticky, texture=config.texture)
 
 
 def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu", room: Room | None = None):
@@ -89,6 +107,9 @@ def load_matching(config: TrainConfig, path) -> Trajectory:
     bad = [f"{k} {traj.meta.get(k)!r} (expected {v!r})" for k, v in want.items() if traj.meta.get(k) != v]
     if not math.isclose(traj.meta.get("fov", config.fov_rad), config.fov_rad):
         bad.append(f"fov {traj.meta.get('fov')!r} (expected {config.fov_rad!r})")
+    body = dict(sticky=(bool(traj.meta.get("sticky", False)), config.sticky),
+                texture=(float(traj.meta.get("texture", 0.0)), stripe_width(config.texture)))
+    bad += [f"{k} {got!r} (expected {want!r})" for k, (got, want) in body.items() if got != want]
     if bad:
         raise InputError(f"{path} does not match the run: " + ", ".join(bad))
     return traj
@@ -117,8 +138,9 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         trajectory = load_matching(config, options.data)
     room = as_room(config.room)   # the one conversion of the room's name: every step below gets the Room
     traj = trajectory if trajectory is not None else collect_for(config, room)
-    n = config.n
-    train_starts, val_starts = window_starts(len(traj), n)
+    n, k = config.n, config.rollout
+    one_step_starts, val_starts = window_starts(len(traj), n)   # validation: the one-step prediction
+    train_starts = one_step_starts if k == 1 else window_starts(len(traj), n + k - 1)[0]   # windows of n + k - 1 frames
     obs, act = inputs_for(config, traj, device, room)
 
     torch.manual_seed(config.seed)
@@ -127,7 +149,10 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda e: lr_factor(config, e))
     rng = np.random.default_rng(np.random.SeedSequence([config.seed, 1]))
     history = {"train": [], "val": [], "lr": [], "epoch_seconds": [],
-               "reference": reference_losses(traj.observations, train_starts, val_starts, n)}
+               "reference": reference_losses(traj.observations, one_step_starts, val_starts, n)}
+    if k > 1:
+        history["val_rollout"] = []   # the k-step open-loop validation loss per epoch
+        roll_val = window_starts(len(traj), n + k - 1)[1]
     best, best_state, best_epoch = math.inf, None, 0
     mark, last_better = math.inf, 0   # early stopping: the loss an epoch must beat, and when it last did
     if config.weighting == "change" or config.change_head > 0:  # label-free: what the agent saw
@@ -154,7 +179,10 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         t0 = time.perf_counter()
         total, count = 0.0, 0
         for starts in make_batches(train_starts, config.run_length, config.batch_size, rng):
-            per, z, _ = window_loss(model, obs, act, starts, n, config.target, reduce=False)
+            if k == 1:
+                per, z, _ = window_loss(model, obs, act, starts, n, config.target, reduce=False)
+            else:   # open loop: the mean over k predicted images (src.learning.rollout)
+                per, z, _ = rollout_loss(model, obs, act, starts, n, k, reduce=False)
             if config.weighting == "surprise":
                 w = per.detach()
                 loss = (w / w.mean() * per).mean()
@@ -175,6 +203,8 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         history["lr"].append(opt.param_groups[0]["lr"])
         sched.step()
         val, _, _, _ = evaluate(model, obs, act, val_starts, n, config.target)
+        if k > 1:
+            history["val_rollout"].append(evaluate_rollout(model, obs, act, roll_val, n, k)[0])
         history["train"].append(total / count)
         history["val"].append(val)
         history["epoch_seconds"].append(time.perf_counter() - t0)
