@@ -87,6 +87,7 @@ def test_rollout_loss_is_the_mean_over_its_steps_and_trains(walk):
 SMALL = dict(rounds=3, round_epochs=1, model_config=ModelConfig(state_dim=4, decoder="warp"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("form", ["surprise", "disagreement"])
 def test_the_same_seed_gives_the_same_walk(form):
     a = explore_walk("invisible_wall", 300, 2, form, **SMALL)
@@ -103,6 +104,7 @@ def test_the_same_seed_gives_the_same_walk(form):
         assert same_kinds(b.actions, plain.actions)
 
 
+@pytest.mark.slow
 def test_persistence_repeats_an_action_only_after_a_surprise_above_its_threshold():
     e = explore_walk("invisible_wall", 450, 4, "surprise", p_repeat=0.5, **SMALL)
     a = e.trajectory.actions
@@ -121,6 +123,7 @@ def test_persistence_repeats_an_action_only_after_a_surprise_above_its_threshold
     assert thresholds[0] < thresholds[1], "moves surprise less than turns: one threshold per kind"
 
 
+@pytest.mark.slow
 def test_disagreement_picks_among_candidates_of_the_policy_kind():
     e = explore_walk("invisible_wall", 300, 1, "disagreement", **SMALL)
     plain = collect("invisible_wall", 300, 1)
@@ -153,3 +156,16 @@ def test_bad_exploration_input():
         explore("simple", 300, 0, "greedy")
     with pytest.raises(InputError, match="rounds"):
         explore("simple", 100, 0, "surprise", rounds=5)
+
+
+def test_a_told_models_stop_all_twin_zeroes_its_stop_flags_too(walk):
+    m = model(extra_dim=1)
+    s = np.array([5, 40, 80, 120])  # windows far apart: a flag is in no other window
+    flags = np.zeros((len(walk), 1), np.float32)
+    other = flags.copy()
+    other[s + N - 2] = 1.0  # the last input's flag, and every rollout step's
+    other[s + N - 1] = 1.0
+    twin = twin_columns(True)
+    a = predict_rollout(m, walk, s, 3, extras=flags, twin=twin)
+    np.testing.assert_array_equal(a, predict_rollout(m, walk, s, 3, extras=other, twin=twin))
+    assert np.abs(predict_rollout(m, walk, s, 3, extras=other) - predict_rollout(m, walk, s, 3, extras=flags)).max() > 0

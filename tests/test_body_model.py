@@ -89,6 +89,7 @@ def test_warp_options_are_checked_and_paint_stays_the_default():
         paint.warp_parts(torch.zeros(1, 3), torch.zeros(1, 3, 256))
 
 
+@pytest.mark.slow
 def test_warp_figure_shows_the_models_field_for_a_turn_a_move_and_a_stop():
     from src.figures.canvas import COLUMN_WIDTH
     from src.figures.warp import CASES, warp_cases, warp_figure
