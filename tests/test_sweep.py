@@ -223,3 +223,30 @@ def test_action_specific_is_the_real_difference_minus_the_controls():
     assert np.allclose(action_specific(rows(0.0), "s", "shuffled"), -0.2)   # only real actions lower it
     assert np.allclose(action_specific(rows(-0.2), "s", "shuffled"), 0.0)   # the controls lower it as much
     assert action_specific(rows(0.0), "s", "zero") == []                     # no zero-action runs
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("overrides", [dict(), dict(stop_input=True, state_dim=4)], ids=["plain", "told"])
+def test_an_upgraded_row_is_the_row_a_fresh_measure_gives(overrides):
+    """A probe row of version 2 is upgraded from the run's weights without measuring what did not
+    change; for a run measured afresh, the upgrade must change nothing (a told run's groups, the
+    visible-wall group and the history fields are measured again by the same code)."""
+    from src.experiments.investigate_measure import measure, upgrade
+    from src.learning.train import train as train_run
+    from src.learning.config import TrainConfig
+
+    run = train_run(TrainConfig(room="invisible_wall", steps=600, epochs=1, threads=1, **overrides))
+    fresh = measure("s", run, 900)
+    stale = dict(fresh, cf_outer=9.0, perfect_outer=9.0, cf_middle=9.0, best_epoch=99)   # what version 2 got wrong
+    again = upgrade("s", run, stale, 900)
+    if not overrides:   # a plain run's other groups did not change: kept, not measured again
+        assert again["cf_middle"] == 9.0
+        again["cf_middle"] = fresh["cf_middle"]
+    assert set(again) == set(fresh)
+    for key, value in fresh.items():
+        if isinstance(value, str):
+            assert again[key] == value, key
+        else:
+            assert again[key] == pytest.approx(value, nan_ok=True, rel=1e-12), key
+    if overrides:
+        assert "cf_flag_middle" in fresh and "train_cf_free" in fresh
