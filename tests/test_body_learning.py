@@ -74,6 +74,9 @@ def test_rollout_loss_is_the_mean_over_its_steps_and_trains(walk):
     per, _, pred = rollout_loss(m, obs, act, s, N, 3, reduce=False)
     goal = torch.stack([obs[torch.as_tensor(s + N - 1 + j)] for j in range(3)], dim=1)  # (W, k, 3, R)
     assert torch.allclose(per, ((pred - goal) ** 2).mean(dim=(1, 2, 3)))
+    steps, _, _ = rollout_loss(m, obs, act, s, N, 3, reduce=False, per_step=True)  # (W, k): one loss per image
+    assert steps.shape == (len(s), 3) and torch.allclose(steps, ((pred - goal) ** 2).mean(dim=(2, 3)))
+    assert torch.equal(steps[:, 0], window_loss(m, obs, act, s, N, reduce=False)[0])
     per.mean().backward()
     assert m.encoder.conv[0].weight.grad.abs().sum() > 0
     with pytest.raises(InputError, match="past the trajectory"):

@@ -28,13 +28,13 @@ from .data import CONDITIONS, WINDOW
 from .step import tensors, window_index
 
 
-def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, twin=()):
+def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, twin=(), per_step: bool = False):
     """The k-step open-loop loss of the rollout windows ``starts`` (see the module docstring).
 
     ``obs`` (T, 3, R) and ``act`` (T, 2 + extra) as :func:`src.learning.step.tensors` gives
     them; every window needs frames up to s + n + k - 2. Returns the mean loss (or the
-    per-window losses (W,) with ``reduce=False``), z of the first step (W, state) and the
-    predictions (W, k, 3, R).
+    per-window losses (W,) with ``reduce=False``; with ``per_step`` too, the loss of each
+    predicted image (W, k)), z of the first step (W, state) and the predictions (W, k, 3, R).
     """
     if k < 1:
         raise InputError(f"a rollout needs k >= 1 steps, got {k}")
@@ -63,7 +63,10 @@ def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, t
             step_in = torch.cat([model.encoder(pred), a], dim=-1)[:, None]  # (W, 1, code + 2 + extra)
             _, (h, c) = model.lstm(step_in, (h, c))
             last = pred
-    per_window = torch.stack(losses, dim=1).mean(dim=1)  # (W,)
+    per_image = torch.stack(losses, dim=1)  # (W, k)
+    if per_step and not reduce:
+        return per_image, z_first, torch.stack(preds, dim=1)
+    per_window = per_image.mean(dim=1)  # (W,)
     return (per_window.mean() if reduce else per_window), z_first, torch.stack(preds, dim=1)
 
 

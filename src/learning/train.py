@@ -12,9 +12,11 @@ in order.
 Options of issue 17 (each off by default, so a run without them is what it was): the warp
 decoder (``decoder="warp"``, :mod:`src.learning.model`), sticky or textured walls (the body,
 :mod:`src.world.physics`, :mod:`src.world.texture`), curious policies (:mod:`src.learning.explore`)
-and open-loop prediction (``rollout = k > 1``: training windows of n + k - 1 frames, the loss
-the mean over the k predicted images, :mod:`src.learning.rollout`; the validation loss that picks
-the best epoch stays the one-step prediction's, and ``history["val_rollout"]`` holds the k-step one).
+and open-loop prediction (``rollout = k > 1``: training windows of n + k - 1 frames, one loss
+per predicted image, :mod:`src.learning.rollout`, each weighted as the one-step window that ends
+in the same image, so that ``weighting="moves"`` still weighs the images after a forward move
+10x; the validation loss that picks the best epoch stays the one-step prediction's, and
+``history["val_rollout"]`` holds the k-step one).
 
 Seeding. One seed sets the data (``collect(room, steps, seed)``), the weights
 (``torch.manual_seed``), the order of the runs and the ``shuffled`` permutation. The same
@@ -159,12 +161,12 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         change = ((obs[1:] - obs[:-1]) ** 2).mean(dim=(1, 2))  # (T - 1,): |o_t+1 - o_t|^2 / 768
     weight = None  # a fixed loss weight per window start (bumps, moves, change), computed once
     if config.weighting in ("bumps", "moves", "moves-bumps"):
-        w = np.ones(int(train_starts.max()) + 1, dtype=np.float64)   # indexed by window start
+        w = np.ones(int(one_step_starts.max()) + 1, dtype=np.float64)   # indexed by window start
         if config.weighting in ("moves", "moves-bumps"):  # label-free: the agent's own last command
             w *= np.where(traj.actions[np.arange(len(w)) + n - 2, 0] > 0, MOVE_WEIGHT, 1.0)
         if config.weighting in ("bumps", "moves-bumps"):  # privileged: the simulator's stop labels
             bump = np.zeros(len(w), dtype=np.float32)
-            bump[train_starts] = bump_windows(traj, room, train_starts, n)
+            bump[one_step_starts] = bump_windows(traj, room, one_step_starts, n)
             history["bump_windows"] = int(bump.sum())
             w *= 1.0 + (BUMP_WEIGHT - 1.0) * bump
         weight = torch.as_tensor(w.astype(np.float32 if config.weighting == "bumps" else np.float64), device=device)
@@ -181,13 +183,15 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         for starts in make_batches(train_starts, config.run_length, config.batch_size, rng):
             if k == 1:
                 per, z, _ = window_loss(model, obs, act, starts, n, config.target, reduce=False)
-            else:   # open loop: the mean over k predicted images (src.learning.rollout)
-                per, z, _ = rollout_loss(model, obs, act, starts, n, k, reduce=False)
+                at = torch.as_tensor(starts, device=device)   # (W,): where each loss's weight is
+            else:   # open loop: one loss per predicted image (W, k), each weighted as the window ending there
+                per, z, _ = rollout_loss(model, obs, act, starts, n, k, reduce=False, per_step=True)
+                at = torch.as_tensor(starts[:, None] + np.arange(k), device=device)   # (W, k)
             if config.weighting == "surprise":
                 w = per.detach()
                 loss = (w / w.mean() * per).mean()
             elif weight is not None:
-                w = weight[torch.as_tensor(starts, device=per.device)]
+                w = weight[at]
                 loss = (w * per).sum() / w.sum()
             else:
                 loss = per.mean()
@@ -198,7 +202,7 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
-            total += per.detach().sum().item()
+            total += per.detach().sum().item() / k   # a window's loss: the mean over its k images
             count += len(starts)
         history["lr"].append(opt.param_groups[0]["lr"])
         sched.step()
