@@ -145,10 +145,18 @@ def test_loss_figure():
     assert legend.get_window_extent().y1 <= ax.get_window_extent().y0  # under the axes, over no curve
 
 
-@pytest.mark.parametrize("lo, hi", [(0.045, 0.25), (0.1, 0.25), (0.12, 0.14), (1e-4, 0.3)])
-def test_log_ticks_are_few_and_round(lo, hi):
-    ticks = FL._log_ticks(lo, hi)
-    assert 2 <= len(ticks) <= 6 and all(lo <= t <= hi for t in ticks)
+@pytest.mark.parametrize("lo, hi, expected", [
+    (0.045, 0.25, [0.05, 0.1, 0.2]),              # 1, 2, 5 x 10^k: three fit
+    (0.1, 0.25, [0.1, 0.15, 0.2]),                # 1, 2, 5 gives two (0.1, 0.2): the finer 1.5 joins
+    (1e-4, 0.3, [1e-4, 1e-3, 1e-2, 0.1]),         # powers of ten alone: four
+    (0.02, 0.9, [0.02, 0.05, 0.1, 0.2, 0.5]),
+    (0.002, 0.9, [0.002, 0.01, 0.05, 0.2]),       # 1, 2, 5 gives eight: every second one
+    (0.12, 0.14, [0.12, 0.14]),                   # not three round numbers even with 1.2, 1.5, ...: the ends
+])
+def test_log_ticks_are_few_and_round(lo, hi, expected):
+    """The ticks by hand: mantissas 1 (then 1, 2, 5; then finer) times powers of ten inside [lo, hi],
+    the coarsest set with at least three, thinned to at most six."""
+    assert FL._log_ticks(lo, hi) == pytest.approx(expected, rel=1e-12)
 
 
 def test_book_figures_show_as_white_png():

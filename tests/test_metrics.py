@@ -97,13 +97,46 @@ def test_true_pose_has_no_wall_discontinuity(poses):
 
 def test_true_pose_errors_are_small(poses):
     r = M.laflaquiere_errors(true_z(poses), poses, "simple")
-    assert r["d_topo_euclid"] == r["d_topo_geo"] and r["d_metric_euclid"] < 1e-6
+    assert r["d_metric_euclid"] < 1e-6   # z holds (x, y) itself: the affine fit is exact
     noise = np.random.default_rng(3).normal(size=(len(poses), 3))
     r_noise = M.laflaquiere_errors(noise, poses, "simple")
     assert r_noise["d_topo_euclid"] > 2 * r["d_topo_euclid"]
     assert r_noise["d_metric_euclid"] > 0.2
-    g = M.geodesic_vs_euclidean(poses, poses, "simple")
-    assert g["rho_euclid"] > 0.99 and g["rho_geo_minus_euclid"] == 0
+    assert M.geodesic_vs_euclidean(poses, poses, "simple")["rho_euclid"] > 0.99
+    # z = the position: latent distance is the straight-line distance, so their ranks agree exactly;
+    # in the wall room the walk around the wall ranks some pairs otherwise
+    g = M.geodesic_vs_euclidean(poses[:, :2], poses, "wall")
+    assert g["rho_euclid"] == pytest.approx(1.0, abs=1e-12) and g["rho_geo"] < 0.99
+
+
+def south_band(n=30, seed=4):
+    """Points on both sides of the wall, all below the passage (10 <= y <= 60): every pair across
+    the wall is blocked, and its shortest walk bends at the passage's lower end (100, 80)."""
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(10, 190, n), rng.uniform(10, 60, n), rng.uniform(-np.pi, np.pi, n)])
+
+
+def test_laflaquiere_errors_by_hand():
+    """D_topo and D_metric from their formulas, pair by pair, with the walk around the wall by
+    hand; z an affine image of the position, so the fit recovers the positions exactly."""
+    p = south_band()
+    A = np.array([[0.5, -1.0, 2.0], [1.5, 0.3, -0.7]])
+    z = p[:, :2] @ A + 3.0
+    d_h, d_e, d_g = [], [], []
+    for i in range(len(p)):
+        for j in range(i + 1, len(p)):
+            (xi, yi), (xj, yj) = p[i, :2], p[j, :2]
+            d_h.append(math.dist(z[i], z[j]))
+            d_e.append(math.dist((xi, yi), (xj, yj)))
+            across = (xi - 100) * (xj - 100) < 0
+            d_g.append(math.dist((xi, yi), (100, 80)) + math.dist((100, 80), (xj, yj)) if across else d_e[-1])
+    d_h, d_e, d_g = map(np.array, (d_h, d_e, d_g))
+    assert (d_g > d_e).sum() > 100, "many pairs walk around the wall"
+    r = M.laflaquiere_errors(z, p, "wall")
+    for tag, d_p in (("euclid", d_e), ("geo", d_g)):
+        assert r[f"d_topo_{tag}"] == pytest.approx(np.mean(d_h / d_h.max() * np.exp(-50 * d_p / d_p.max())), rel=1e-9)
+    assert r["d_metric_euclid"] == pytest.approx(0.0, abs=1e-9)
+    assert r["d_metric_geo"] == pytest.approx(np.mean(np.abs(d_e - d_g)) / d_g.max(), rel=1e-9)
 
 
 # ------------------------------------------------------------------ a z torn along the wall
@@ -138,9 +171,13 @@ def test_too_few_across_pairs_is_nan_not_an_error():
 # ------------------------------------------------------------------ shape similarity
 def test_shape_similarity(poses):
     z = true_z(poses)[:, :3] + np.random.default_rng(2).normal(scale=5, size=(len(poses), 3))
-    assert M.shape_similarity(z, poses, z, poses) == pytest.approx(1)
     a = np.pi / 5
     rot = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    # the same walk's cloud rotated, scaled, moved and given an empty fourth dimension: every
+    # cell-to-cell distance is 3 times the original, so the ranks agree exactly
+    moved = np.column_stack([3.0 * z @ rot.T - 40, np.zeros(len(z))])
+    assert M.shape_similarity(z, poses, moved, poses) == pytest.approx(1.0, abs=1e-12)
+    assert M.shape_similarity(z, poses, z[::-1], poses) < 0.5, "the same points, shuffled among the poses"
     other = pose_cloud(seed=7)
     z_other = true_z(other)[:, :3] + np.random.default_rng(3).normal(scale=5, size=(len(other), 3))
     assert M.shape_similarity(z, poses, 3.0 * z_other @ rot.T - 40, other) > 0.9

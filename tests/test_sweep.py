@@ -78,8 +78,11 @@ def test_investigation_plan():
 
 
 def test_interval():
+    """The summaries' intervals: [1, 2, 3] (NaN left out) is 2 +- t_{0.975, 2} / sqrt(3) = 2 +- 2.484
+    (a normal quantile, 1.96, would give 2 +- 1.132)."""
     m, lo, hi, k = interval([1.0, 2.0, 3.0, float("nan")])
-    assert k == 3 and m == 2.0 and lo < 2 < hi
+    assert k == 3 and m == 2.0
+    assert lo == pytest.approx(2 - 2.4841, abs=1e-3) and hi == pytest.approx(2 + 2.4841, abs=1e-3)
     assert interval([])[3] == 0
 
 

@@ -268,17 +268,27 @@ def test_cli_collect_and_show(tmp_path, cli):
     assert cli("--help").returncode == 0
 
 
-@pytest.mark.parametrize("args, message", [
-    (["collect", "--room", "kitchen"], "invalid choice"),
-    (["collect", "--steps", "0", "--out", "x.npz"], "steps must be"),
-    (["collect", "--steps", "10", "--out", "/proc/no/such/x.npz"], "cannot write"),
-    (["collect", "--steps", "10", "--out", "x.txt"], ".npz"),
+@pytest.mark.parametrize("args, line", [
+    (["collect", "--steps", "0", "--out", "x.npz"], "error: steps must be a whole number >= 1, got 0"),
+    (["collect", "--steps", "10", "--out", "/proc/no/such/x.npz"],
+     "error: cannot write to /proc/no/such: No such file or directory"),
+    (["collect", "--steps", "10", "--out", "x.txt"], "error: trajectory files end in .npz, got x.txt"),
 ])
-def test_cli_bad_input_is_one_line_and_status_2(tmp_path, args, message, cli):
+def test_cli_bad_input_is_one_line_and_status_2(tmp_path, args, line, cli):
+    """Bad input: status 2 and exactly one line on stderr (the error, not a traceback), nothing on
+    stdout, no file. (In this process an uncaught error would fail the test itself; the real
+    process is `test_the_command_line_starts`.)"""
     r = cli(*args, cwd=tmp_path)
-    assert r.returncode == 2
-    assert message in r.stderr and "Traceback" not in r.stderr
-    assert not list(tmp_path.glob("*.npz"))
+    assert (r.returncode, r.stderr, r.stdout) == (2, line + "\n", "")
+    assert not list(tmp_path.iterdir())
+
+
+def test_cli_unknown_choice_is_argparse_s_usage_and_status_2(tmp_path, cli):
+    r = cli("collect", "--room", "kitchen", cwd=tmp_path)
+    *usage, last = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and usage[0].startswith("usage: ") and r.stdout == ""
+    assert "error: argument --room: invalid choice: 'kitchen' (choose from " in last   # how the choices print varies by Python
+    assert not list(tmp_path.iterdir())
 
 
 def test_interrupted_collect_leaves_no_file(tmp_path, monkeypatch):
