@@ -36,12 +36,15 @@ def test_signal_counts(hand):
     row = signal_counts(hand, n=5)[0]
     assert row["crossings"] == 1
     assert row["stops_middle"] == row["blocked_middle"] == 2   # 94 -> 95 (a tenth of the move), then no progress
-    assert row["stops_outer"] >= 1
+    # move 20 ends touching the east wall (95 + 10 x 10 = 195 = 200 - radius); move 21 makes no
+    # progress (a stop); move 22 is the last, with no next pose
+    assert row["stops_outer"] == 1
     assert row["moves"] == len(MOVES) - 2
     # windows of 5 frames (actions s .. s + 3) holding move 1 or 2: s = 0, 1, 2; none ends in one
     assert row["windows_with_stop"] == 3 and row["windows_ending_in_stop"] == 0
     assert signal_counts(hand, n=2)[0]["windows_ending_in_stop"] == 2   # windows 1 and 2: their one action
-    assert 0 < row["left_share"] < 1
+    assert row["left_share"] == pytest.approx(12 / 23)   # poses 0 .. 11 lie west of x = 100, 12 .. 22 east
+    assert row["windows"] == len(MOVES) - 5 + 1
     traj = src.collect("invisible_wall", 3000, seed=0)
     many = signal_counts(traj, lengths=[1000, 3000])
     assert [r["steps"] for r in many] == [1000, 3000]
@@ -55,8 +58,8 @@ def test_probe_groups_pick_the_right_windows(hand):
     g = probe_groups(hand, n=3)
     last = {k: v + 1 for k, v in g.items()}  # index of each window's last action
     assert set(last["middle"]) == {1, 2}
-    assert all(hand.actions[i, 0] > 0 and hand.blocked_by[i] < 0 for i in last["free"])
-    assert all(hand.blocked_by[i] >= 0 and i not in (1, 2) for i in last["outer"])
+    assert set(last["free"]) == set(range(4, 10)) | set(range(11, 21)), "the walks north and east"
+    assert set(last["outer"]) == {21}, "the push into the east wall it reached on move 20"
     turns = {3, 10}
     assert not (turns & set(np.concatenate(list(last.values())))), "windows ending in a turn are out"
     assert list(middle_walls("simple")) == [] and len(middle_walls("wall")) == 2

@@ -186,3 +186,48 @@ def test_the_chapters_tables_say_what_the_verdicts_say():
     assert error_against_copying(rows, ["told"])[0]["model / copying"] == "0.7 [0.7, 0.7]"
     assert overview(blur_free_rows("10k-3d"))[0]["verdict"] == V.PASSES
     assert overview(blur_free_rows("10k-3d", knows=False))[0]["verdict"] == V.FAILS
+
+
+def test_the_rule_s_difference_by_hand():
+    """blur_free_rows: ratios stop / free of 0.3 + s/60 (invisible_wall), 1 + s/60 (simple) and
+    0.3 (perfect), so d_s = 0.3 + s/60 - (1 + s/60 + 0.3) / 2 = -0.35 + s/120, all below 0."""
+    k = V.knows_wall_cf(blur_free_rows(), "r")
+    assert k["d"] == pytest.approx([-0.35 + s / 120 for s in range(3)]) and k["seeds"] == [0, 1, 2]
+    assert k["vs_simple"] == pytest.approx([-0.7] * 3) and k["ok"] is True
+    # a model that holds back less than halfway: d above 0, the rule fails
+    rows = [dict(r, cf_middle=r["cf_free"] * 0.8) if r["room"] == "invisible_wall" else r for r in blur_free_rows()]
+    assert V.knows_wall_cf(rows, "r")["d"] == pytest.approx([0.8 - (1 + s / 60 + 0.3) / 2 for s in range(3)])
+    assert V.knows_wall_cf(rows, "r")["ok"] is False and V.wall_test(rows, "r")["verdict"] == V.FAILS
+    one = blur_free_rows(seeds=[0])
+    assert V.knows_wall_cf(one, "r")["ok"] is None and V.wall_test(one, "r")["verdict"] == V.too_few_seeds(1)
+
+
+def control_rows(x, actions):
+    """Rows of a control condition whose real-minus-control difference at the wall
+    (:func:`V.cf_action_specific`) is ``x[seed]``: with real actions blur_free_rows' invisible_wall
+    minus simple at the wall is 0.18 - 0.6 = -0.42 for every seed."""
+    rows = []
+    for s, xs in enumerate(x):
+        rows += [dict(r, actions=actions, cf_middle=0.5 - 0.42 - xs if r["room"] == "invisible_wall" else 0.5)
+                 for r in blur_free_rows() if r["seed"] == s]
+    return rows
+
+
+def test_the_prize_at_its_edges():
+    """Each of the prize's conditions turns the verdict: a control whose difference straddles 0
+    denies it; a missing control leaves it unclear; a rung that cannot be judged passes that on."""
+    real = blur_free_rows()
+    held = control_rows([-0.42] * 3, "zero")           # the zero control: no difference at the wall
+    assert V.cf_action_specific(real + held, "r", "zero") == pytest.approx([-0.42] * 3)
+    straddle = control_rows([-0.5, 0.3, 0.1], "shuffled")
+    assert V.cf_action_specific(real + straddle, "r", "shuffled") == pytest.approx([-0.5, 0.3, 0.1])
+    p = V.prize(real + held + straddle, "r", label_free=True)
+    assert p["specific"] == {"shuffled": False, "zero": True} and p["verdict"] == V.FAILS and p["ok"] is False
+    both = V.prize(real + held + control_rows([-0.42, -0.4, -0.44], "shuffled"), "r", label_free=True)
+    assert both["verdict"] == V.PASSES and both["ok"] is True
+    only_zero = V.prize(real + held, "r", label_free=True)
+    assert only_zero["specific"]["shuffled"] is None and only_zero["verdict"] == V.UNCLEAR
+    few = [r for r in real + held + control_rows([-0.42] * 3, "shuffled") if r["seed"] < 2]
+    assert V.prize(few, "r", label_free=True)["verdict"] == V.too_few_seeds(2)
+    blind = [dict(r, cf_free=0.1) if r["room"] == "simple" else r for r in real]
+    assert V.prize(blind + held + control_rows([-0.42] * 3, "shuffled"), "r", True)["verdict"] == V.NO_PRECONDITION
