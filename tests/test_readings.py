@@ -64,7 +64,7 @@ def test_the_walk_is_what_its_geometry_says(hand):
     p = hand.poses
     assert p[2, 0] == pytest.approx(95.0, abs=0.02) and p[18, 0] == pytest.approx(5.0, abs=0.02)
     assert p[4, 1] == pytest.approx(Y3, abs=1e-3) and p[6, 1] == pytest.approx(Y5, abs=1e-3), "frictionless slides"
-    assert p[8, 2] == pytest.approx(-math.pi, abs=1e-6) or p[8, 2] == pytest.approx(math.pi, abs=1e-6)
+    assert abs(p[8, 2]) == pytest.approx(math.pi, abs=1e-6), "facing west"
     want = {i: "free" for i in [0] + FREE} | {i: "stop" for i in MIDDLE + OUTER} | {i: "turn" for i in TURNS} | {5: "slide"}
     assert list(kinds(hand, np.arange(18))) == [want[i] for i in range(18)]
 
