@@ -253,3 +253,18 @@ def test_an_upgraded_row_is_the_row_a_fresh_measure_gives(overrides):
             assert again[key] == pytest.approx(value, nan_ok=True, rel=1e-12), key
     if overrides:
         assert "cf_flag_middle" in fresh and "train_cf_free" in fresh
+
+
+def test_probe_walks_follow_the_body_and_the_policy():
+    """A run is read on the probe walk of its own camera and body (sticky walls, textured walls),
+    and of its own policy for the forward runs; a curious model on the same random walk as the paper's."""
+    from src.experiments.investigate_measure import probe_policy, probe_walk
+    from src.learning.config import TrainConfig
+
+    assert probe_policy(TrainConfig(policy="runs")) == "runs"
+    assert probe_policy(TrainConfig(policy="surprise")) == probe_policy(TrainConfig()) == "random"
+    walk, room = probe_walk(TrainConfig(sticky=True, texture=8.0), 200)
+    assert walk.meta["sticky"] is True and room.name == "invisible_wall" and room.texture == 8.0
+    plain, flat = probe_walk(TrainConfig(), 200)
+    np.testing.assert_array_equal(plain.poses[:1], walk.poses[:1])   # the same seed: the same start
+    assert flat.texture == 0 and not np.array_equal(plain.observations, walk.observations)

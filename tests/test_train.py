@@ -9,7 +9,7 @@ import pytest
 import torch
 
 import src
-from src.experiments.settings import LADDER
+from src.experiments.settings import ATTRIBUTION, LADDER, WARP
 from src.learning.config import RunOptions, TrainConfig
 from src.learning.data import condition_actions, window_starts
 from src.learning.inference import encode
@@ -226,19 +226,24 @@ def test_label_free_settings_read_no_simulator_label(weighting, extra):
     assert a["train"] == b["train"] and a["val"] == b["val"]
 
 
-@pytest.mark.parametrize("rung", list(LADDER))
+RUNGS = {**LADDER, **ATTRIBUTION, **WARP}
+
+
+@pytest.mark.parametrize("rung", [pytest.param(r, marks=[] if r in LADDER else pytest.mark.slow) for r in RUNGS])
 def test_every_rung_trains_on_a_tiny_budget(rung, tmp_path):
-    """Each rung of the ladder is a plain TrainConfig: it trains, saves, loads and predicts."""
+    """Each rung of the ladders is a plain TrainConfig: it trains, saves, loads and predicts (the
+    ladder of controls in the quick loop, the attribution and warp rungs with the slow tests)."""
     from dataclasses import replace
 
     from src.learning.data import extra_inputs
     from src.learning.inference import predict
 
-    cfg = replace(TrainConfig(**LADDER[rung]), steps=600, epochs=1, threads=1, head=min(LADDER[rung].get("head", 0), 8))
+    cfg = replace(TrainConfig(**RUNGS[rung]), steps=600, epochs=1, threads=1, head=min(RUNGS[rung].get("head", 0), 8))
     run = train(cfg, options=RunOptions(out=str(tmp_path / rung)))
     back = load_run(tmp_path / rung)
     assert back.config == cfg and back.model.cfg.extra_dim == 1 * cfg.stop_input + 4 * cfg.pose_input
-    traj = src.collect(cfg.room, 600, 0, policy=cfg.policy, fov=cfg.fov_rad)
+    traj = src.collect(cfg.room, 600, 0, policy="random" if cfg.policy not in ("random", "runs") else cfg.policy,
+                       fov=cfg.fov_rad, sticky=cfg.sticky, texture=cfg.texture)
     extras = extra_inputs(traj, cfg.room, cfg.stop_input, cfg.pose_input)
     p = predict(back.model, traj, [100, 200], extras=extras)
     np.testing.assert_allclose(p, predict(run.model, traj, [100, 200], extras=extras), atol=1e-6)

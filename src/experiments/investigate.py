@@ -53,11 +53,23 @@ from .investigate_figures import draw
 from .investigate_measure import measure, probe_trajectory, upgrade
 from .investigate_report import summary_markdown
 from .runner import run_many
-from .settings import ATTRIBUTION, COUNT_LENGTHS, LADDER, POSITIVE, PRIORITY, PROBE_STEPS, SCALE, SETTINGS, VARIANTS
+from .settings import (
+    ATTRIBUTION,
+    COUNT_LENGTHS,
+    LADDER,
+    POSITIVE,
+    PRIORITY,
+    PROBE_STEPS,
+    SCALE,
+    SETTINGS,
+    VARIANTS,
+    WARP,
+)
 from .tables import merge_rows, read_csv, write_csv
 
-PARTS = ("counts", "scale", "variants", "coverage", "ladder", "attribution", "shares")
-SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit")
+PARTS = ("counts", "scale", "variants", "coverage", "ladder", "attribution", "warp", "shares")
+SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit", "warp",
+                  "warp-told", "warp-sticky", "warp-panoramic", "warp-pose", "warp-100k")
 """Where the loss lies is measured on the paper's setting and on every rung the chapters argue
 from (the invisible_wall models)."""
 PROBE_VERSION = 3
@@ -107,7 +119,7 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
                 for room in ("invisible_wall", "simple"):
                     for c in ("real", "shuffled", "zero"):
                         out.append((label, dict(o), room, c, s))
-        for part, group in (("ladder", LADDER), ("attribution", ATTRIBUTION)):
+        for part, group in (("ladder", LADDER), ("attribution", ATTRIBUTION), ("warp", WARP)):
             if part not in a.parts:
                 continue
             for label, o in group.items():
@@ -192,7 +204,7 @@ def run_all(a: InvestigateArgs, client=None) -> None:
 def finished_rows(a: InvestigateArgs) -> list[dict]:
     """The probe rows of every finished run of the full plan (all settings), in plan order."""
     rows = []
-    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder", "attribution"],
+    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder", "attribution", "warp"],
                                                                 conditions=list(CONDITIONS))):
         path = run_folder(a, label, run_config(a, overrides, room, actions, seed)) / "probe.json"
         if path.is_file():

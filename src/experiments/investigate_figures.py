@@ -13,7 +13,7 @@ from ..figures.canvas import COLUMN_WIDTH, save_png
 from ..measures.stats import interval, select
 from ..measures.verdicts import knows_wall
 from ..world.trajectory import collect
-from .settings import COUNT_LENGTHS, LADDER, SETTINGS
+from .settings import ATTRIBUTION, COUNT_LENGTHS, INVESTIGATION, LADDER, WARP
 
 
 def _mean_ci(values):
@@ -117,7 +117,8 @@ def scale_figure(rows) -> Figure:
 def draw(out: Path, rows, count_rows, cov_rows) -> None:
     """Every figure of the investigation, into ``out/figures``: counts, the motion fraction's
     verdicts per setting (motion.png), the blur-free readings per setting (settings.png),
-    experience and capacity (scale.png), the ladder (ladder.png) and coverage (coverage.png)."""
+    experience and capacity (scale.png), the ladder (ladder.png), the fitted bundle taken apart
+    (attribution.png), the warp ladder (warp.png) and coverage (coverage.png)."""
     figdir = out / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
 
@@ -127,13 +128,15 @@ def draw(out: Path, rows, count_rows, cov_rows) -> None:
 
     if count_rows and "stops_middle" in count_rows[0]:
         save(counts_figure(count_rows), "counts.png")
-    settings = [s for s in SETTINGS if s not in LADDER and select(rows, setting=s, room="invisible_wall", actions="real")]
+    settings = [s for s in INVESTIGATION if select(rows, setting=s, room="invisible_wall", actions="real")]
     if settings:
         save(differences_figure(rows, settings), "motion.png")
         save(ladder_figure(rows, settings), "settings.png")
     if any(select(rows, setting=f"{n}k-{d}d") for n in (10, 30, 100) for d in (3, 16)):
         save(scale_figure(rows), "scale.png")
     save(ladder_figure(rows) if rows else None, "ladder.png")
+    save(ladder_figure(rows, ("30k-16d",) + tuple(ATTRIBUTION)) if rows else None, "attribution.png")
+    save(ladder_figure(rows, tuple(WARP)) if rows else None, "warp.png")
     if cov_rows:
         save(coverage_figure([collect(room, 10_000, 0) for room in ("simple", "invisible_wall")], bins=20,
                              titles=["simple, seed 0", "invisible_wall, seed 0"]), "coverage.png")

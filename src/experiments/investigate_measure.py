@@ -15,16 +15,35 @@ from ..learning.train import collect_for, validation_latents
 from ..measures.metrics import all_metrics
 from ..measures.probe import GROUPS, READINGS, behavioural_test
 from ..world.camera import FOV
+from ..world.policy import POLICIES
+from ..world.rooms import make_room
 from ..world.trajectory import collect
 from .settings import POSITIVE, PROBE_SEED, PROBE_STEPS
 
 
 @functools.lru_cache(maxsize=4)
 def probe_trajectory(seed: int, steps: int = PROBE_STEPS, fog: float | None = None, fov: float = FOV,
-                     policy: str = "random"):
-    """The held-out probe walk of ``policy`` (default: the paper's random one), rendered with the
-    camera the model was trained on: ``collect("invisible_wall", steps, PROBE_SEED + seed)``."""
-    return collect("invisible_wall", steps, PROBE_SEED + seed, policy=policy, fog=fog, fov=fov)
+                     policy: str = "random", sticky: bool = False, texture: float = 0.0):
+    """The held-out probe walk of ``policy`` (default: the paper's random one), with the camera
+    and the body the model was trained with: ``collect("invisible_wall", steps, PROBE_SEED + seed)``."""
+    return collect("invisible_wall", steps, PROBE_SEED + seed, policy=policy, fog=fog, fov=fov, sticky=sticky,
+                   texture=texture)
+
+
+def probe_walk(config, probe_steps: int, policy: str | None = None):
+    """The probe walk of a run of ``config`` (of ``policy``, default :func:`probe_policy`), and the
+    room it is read in (``invisible_wall`` with the config's wall texture, so that the full move
+    is drawn as the model saw the walls)."""
+    walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad, policy or probe_policy(config),
+                            config.sticky, config.texture)
+    return walk, make_room("invisible_wall", texture=config.texture)
+
+
+def probe_policy(config) -> str:
+    """The policy of a run's probe walk: its own for the forward runs; the random one otherwise (a
+    curious walk is made by the agent's own models, so every curious model is read on the same
+    held-out random walk as the paper's)."""
+    return config.policy if config.policy in POLICIES else "random"
 
 
 def measure(label: str, run, probe_steps: int) -> dict:
@@ -66,15 +85,15 @@ def probe_row(label: str, run, probe_steps: int, groups=GROUPS) -> dict:
     random probe walk too (cells ``random_*``); a privileged run also on its own training
     windows (``train_*``: did it fit the very windows it was told about?)."""
     config = run.config
-    walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad, config.policy)
-    row = _readings(behavioural_test(run.model, walk, config, "invisible_wall", groups=groups))
-    if config.policy != "random":
-        walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad)
-        row.update(_readings(behavioural_test(run.model, walk, config, "invisible_wall", groups=groups), "random_"))
+    walk, room = probe_walk(config, probe_steps)
+    row = _readings(behavioural_test(run.model, walk, config, room, groups=groups))
+    if probe_policy(config) != "random":
+        walk, room = probe_walk(config, probe_steps, "random")
+        row.update(_readings(behavioural_test(run.model, walk, config, room, groups=groups), "random_"))
     if label in POSITIVE or config.privileged:
         traj = collect_for(config)
-        own = behavioural_test(run.model, traj, config, config.room, starts=window_starts(len(traj), config.n)[0],
-                               groups=groups)
+        own = behavioural_test(run.model, traj, config, make_room(config.room, texture=config.texture),
+                               starts=window_starts(len(traj), config.n)[0], groups=groups)
         row.update(_readings(own, "train_", TRAIN_READINGS))
     return row
 
@@ -93,9 +112,9 @@ def upgrade(label: str, run, old: dict, probe_steps: int) -> dict:
         row.update({f"random_{k}_{g}": old[f"{k}_{g}"] for g in GROUPS for k in READINGS if f"{k}_{g}" in old})
     row.update(probe_row(label, run, probe_steps, GROUPS if config.stop_input else ("outer",)))
     if config.policy != "random" and not config.stop_input:   # the other groups on its own policy's walk
-        walk = probe_trajectory(config.seed, probe_steps, config.fog, config.fov_rad, config.policy)
-        row.update(_readings(behavioural_test(run.model, walk, config, "invisible_wall", groups=("middle", "free"))))
+        walk, room = probe_walk(config, probe_steps)
+        row.update(_readings(behavioural_test(run.model, walk, config, room, groups=("middle", "free"))))
     return row
 
 
-__all__ = ["probe_trajectory", "measure", "probe_row", "upgrade", "history_fields", "HISTORY_KEYS", "TRAIN_READINGS"]
+__all__ = ["probe_trajectory", "probe_walk", "probe_policy", "measure", "probe_row", "upgrade", "history_fields", "HISTORY_KEYS", "TRAIN_READINGS"]

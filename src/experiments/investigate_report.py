@@ -18,7 +18,18 @@ from ..measures.verdicts import (
     wall_specific,
     wall_test,
 )
-from .settings import COUNT_LENGTHS, DESCRIBE, LADDER, PROBE_SEED, PROBE_STEPS, REPLICATIONS, SETTINGS
+from .settings import (
+    ATTRIBUTION,
+    COUNT_LENGTHS,
+    DESCRIBE,
+    INVESTIGATION,
+    LADDER,
+    PROBE_SEED,
+    PROBE_STEPS,
+    REPLICATIONS,
+    SETTINGS,
+    WARP,
+)
 
 
 def findings(rows, count_rows, cov_rows) -> list[str]:
@@ -35,7 +46,7 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
             f"stop (the windows the behavioural test reads) and {fmt([100 * r['windows_with_stop'] / r['windows'] for r in c10], 1)} % "
             f"hold one; share of time left of the wall {fmt([r['left_share'] for r in c10], 2)}. Seeds {len(c10)}, "
             "mean [95 % interval].")
-    for setting in [s for s in SETTINGS if s not in LADDER]:
+    for setting in INVESTIGATION:
         if not select(rows, setting=setting, room="invisible_wall", actions="real"):
             continue
         iw = select(rows, setting=setting, room="invisible_wall", actions="real")
@@ -122,10 +133,11 @@ def blur_free(rows, setting: str) -> str:
     return text + own_policy(rows, setting)
 
 
-def ladder(rows) -> list[str]:
-    """One plain statement per rung of the ladder, bottom (told the answer) to top (label-free)."""
+def ladder(rows, rungs=None) -> list[str]:
+    """One plain statement per rung of a ladder (default: the ladder of controls, rung 0 first),
+    in the order given."""
     out = []
-    for setting in ("30k-16d",) + tuple(LADDER):
+    for setting in rungs or ("30k-16d",) + tuple(LADDER):
         if not select(rows, setting=setting, room="invisible_wall", actions="real"):
             continue
         iw = select(rows, setting=setting, room="invisible_wall", actions="real")
@@ -133,10 +145,13 @@ def ladder(rows) -> list[str]:
                 f"{', '.join(str(s) for s in sorted({r['seed'] for r in iw}))})." + blur_free(rows, setting)
                 + f" Localisation (kNN R² of x, y): {fmt([r['r2_x_knn'] for r in iw], 2)}, "
                 f"{fmt([r['r2_y_knn'] for r in iw], 2)}.")
-        p = prize(rows, setting, label_free=not TrainConfig(**LADDER.get(setting, {})).privileged)
+        label_free = not TrainConfig(**SETTINGS.get(setting, {})).privileged
+        p = prize(rows, setting, label_free=label_free)
         for c, d in p["controls"].items():
             if d:
                 line += f" Real minus {c} (cf at the wall, invisible_wall - simple): {fmt(d, 2)}."
+        if label_free and p["passes"] == PASSES:
+            line += f" The prize (its controls too): {p['verdict']}."
         out.append(line)
     return out
 
@@ -198,6 +213,19 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
                   "model's and the perfect predictor's (95 % interval of the paired difference below 0). Verdicts: "
                   "passes, fails, cannot be judged (precondition, or too few seeds), unclear.", ""]
         lines += [f"- {r}" for r in rungs] + [""]
+    parts = ladder(rows, ("30k-16d",) + tuple(ATTRIBUTION))
+    if len(parts) > 1:
+        lines += ["## The fitted bundle taken apart", "",
+                  "Rung 0 (`30k-16d`, label-free, 14 epochs) with each part of the fitted bundle (a decoder that sees "
+                  "the last image, moves weighted 10x, training to convergence), alone, together and in pairs: which "
+                  "one makes a model predict moves (the precondition)?", ""]
+        lines += [f"- {r}" for r in parts] + [""]
+    warp = ladder(rows, tuple(WARP))
+    if warp:
+        lines += ["## The warp ladder", "",
+                  "The ladder again on a body that predicts moves: the warp decoder moves the last image by a 1-D "
+                  "displacement field instead of painting the next one. Same rule, same probe walks.", ""]
+        lines += [f"- {r}" for r in warp] + [""]
     lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
               "|" + "---|" * (3 + len(TABLE_KEYS))]
     for setting in list(SETTINGS):

@@ -9,7 +9,7 @@ from __future__ import annotations
 from ..learning.config import TrainConfig
 from ..measures.stats import fmt, select
 from ..measures.verdicts import improving_runs, wall_test
-from .settings import COUNT_LENGTHS, DESCRIBE, LADDER, SETTINGS
+from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, SETTINGS
 
 GROUP_NAMES = {"free": "free moves", "middle": "stops at the invisible wall", "outer": "stops at a visible wall"}
 SHARE_NAMES = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
@@ -79,7 +79,7 @@ def verdict_row(rows, setting: str, actions: str = "real") -> dict:
 def overview(rows, settings=None) -> list[dict]:
     """Per setting of the investigation (real actions): :func:`verdict_row`."""
     out = []
-    for s in settings or [s for s in SETTINGS if s not in LADDER]:
+    for s in settings or INVESTIGATION:
         if select(rows, setting=s, room="invisible_wall", actions="real"):
             out.append(verdict_row(rows, s))
     return out

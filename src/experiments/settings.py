@@ -70,16 +70,51 @@ ATTRIBUTION = {
     "skip": dict(LADDER_BASE, skip=True),
     "moves": dict(LADDER_BASE, weighting="moves"),
     "converged": dict(LADDER_BASE, **CONVERGE),
+    "fit": dict(LADDER_BASE, **FIT),
     "skip-moves": dict(LADDER_BASE, skip=True, weighting="moves"),
     "skip-converged": dict(LADDER_BASE, skip=True, **CONVERGE),
     "moves-converged": dict(LADDER_BASE, weighting="moves", **CONVERGE),
-    "fit": dict(LADDER_BASE, **FIT),
 }
 """The fitted bundle taken apart, label-free on rung 0 (``30k-16d``, 14 epochs): each of its
-three parts alone, each pair, and all three (``fit``): which makes a model predict moves?"""
-SETTINGS = {**SCALE, **VARIANTS, **POSITIVE, **LADDER, **ATTRIBUTION}
+three parts alone, all three (``fit``), and each pair: which makes a model predict moves?"""
+WARP_BASE = dict(LADDER_BASE, decoder="warp", weighting="moves", **CONVERGE)
+"""Rung 0 of the warp ladder: the warp decoder (it moves o_{n-1} by a 1-D displacement field,
+plus a small colour residual, instead of painting o_n), 30,000 steps, a 16-d state, windows
+ending in a forward move weighted 10x (the agent's own command: label-free), trained to
+convergence."""
+TEXTURE = 8.0
+"""Stripe width (px) of the textured walls (two shades of each wall's colour)."""
+ROLLOUT = 4
+"""Images predicted open-loop after o_{n-1} in the warp ladder's open-loop rung."""
+WARP = {
+    "warp": dict(WARP_BASE),
+    "warp-told": dict(WARP_BASE, stop_input=True),
+    "warp-sticky": dict(WARP_BASE, sticky=True),
+    "warp-panoramic": dict(WARP_BASE, fov=360.0),
+    "warp-pose": dict(WARP_BASE, pose_input=True),
+    "warp-pose-bumps": dict(WARP_BASE, pose_input=True, weighting="moves-bumps"),
+    "warp-texture": dict(WARP_BASE, texture=TEXTURE),
+    "warp-runs": dict(WARP_BASE, policy="runs"),
+    "warp-100k": dict(WARP_BASE, steps=100_000, **CONVERGE_100K),
+    "warp-sticky-panoramic": dict(WARP_BASE, sticky=True, fov=360.0),
+    "warp-rollout-runs": dict(WARP_BASE, policy="runs", rollout=ROLLOUT),
+    "warp-surprise": dict(WARP_BASE, policy="surprise"),
+    "warp-disagreement": dict(WARP_BASE, policy="disagreement"),
+}
+"""The ladder again on a body that predicts moves (the warp decoder), in the order it is run:
+rung 0 (label-free), told the answer (the sanity ceiling: it must pass), the label-free
+embodiments that raise the wall's stake (sticky walls, the panoramic camera, both), the
+privileged pose rungs, textured walls, forward runs, 100,000 steps, open-loop prediction with
+forward runs, and curious exploration (surprise-driven persistence, ensemble disagreement)."""
+PRIZE_REPLICATION = (20, 25)
+"""Pre-registered before any warp rung was trained: if a label-free setting wins the prize on
+seeds 0-2 (:func:`src.measures.verdicts.prize`), it is trained again on seeds 20-25 alone and
+replicates when :func:`src.measures.verdicts.replicated_cf` passes on those seeds."""
+INVESTIGATION = {**SCALE, **VARIANTS, **POSITIVE}
+"""The investigation's own settings (experience, capacity, variants, positive controls), before the ladders."""
+SETTINGS = {**INVESTIGATION, **LADDER, **ATTRIBUTION, **WARP}
 """Every setting, in the order of the summary."""
-PRIORITY = tuple(LADDER) + tuple(ATTRIBUTION) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
+PRIORITY = tuple(LADDER) + tuple(ATTRIBUTION) + tuple(WARP) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
             "100k-16d", "30k-16d", "long-window", "fog", "fog-runs", "privileged-bumps",
             "privileged-bumps-16d", "wide-code", "privileged-bumps-wide", "privileged-bumps-fog-runs")
 """The order in which settings are run."""
@@ -120,6 +155,19 @@ DESCRIBE = {
     "skip-converged": "the skip, trained to convergence, label-free",
     "moves-converged": "moves weighted 10x, trained to convergence, label-free",
     "fit": "all three parts, label-free, the paper's camera: the skip, moves weighted 10x, trained to convergence",
+    "warp": "WARP 0, label-free: the warp decoder (it moves the last image instead of painting the next), moves weigh 10x, trained to convergence",
+    "warp-told": "WARP, privileged: told the answer (the stop flag), the sanity ceiling",
+    "warp-sticky": "WARP, label-free: sticky walls (a move into a wall ends where the body touches it, no slide)",
+    "warp-panoramic": "WARP, label-free: the panoramic camera",
+    "warp-pose": "WARP, privileged: the true pose of every input frame as extra input",
+    "warp-pose-bumps": "WARP, privileged: the pose, and a stop at the middle wall weighs 20 times a move",
+    "warp-texture": "WARP, label-free: walls painted in 8 px stripes of two shades",
+    "warp-runs": "WARP, label-free: the policy of forward runs",
+    "warp-100k": "WARP, label-free: 100,000 steps (at most 30 epochs)",
+    "warp-sticky-panoramic": "WARP, label-free: sticky walls and the panoramic camera",
+    "warp-rollout-runs": "WARP, label-free: open-loop prediction of 4 images, with forward runs",
+    "warp-surprise": "WARP, label-free: curious exploration by surprise-driven persistence",
+    "warp-disagreement": "WARP, label-free: curious exploration by ensemble disagreement",
     "pose": "LADDER 2, privileged: the true pose of every input frame as extra input",
     "pose-bumps": "LADDER 3, privileged: the pose as input, and windows ending in a stop at the middle wall weigh 20x",
     "pose-deep": "LADDER 4, privileged: the pose as input, and a two-layer MLP (64 units) between the state and the decoder",
