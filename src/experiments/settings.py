@@ -47,6 +47,10 @@ FIT = dict(skip=True, weighting="moves", **CONVERGE)
 """What lets the model predict part of each forward move (found on the ladder's first rungs):
 the decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, and training to
 convergence. :data:`ATTRIBUTION` takes the bundle apart."""
+FIT_40 = dict(skip=True, weighting="moves", epochs=40)
+"""The fitted bundle as first trained, for 40 epochs (12 at 100,000 steps) and no early stop:
+the panoramic fitted rungs were not trained again to convergence (the CPU went to the warp
+ladder); their tables flag the runs that were still improving."""
 LADDER = {
     "told": dict(LADDER_BASE, stop_input=True),
     "told-change": dict(LADDER_BASE, stop_input=True, weighting="change"),
@@ -60,8 +64,8 @@ LADDER = {
     "panoramic-runs-100k": dict(LADDER_BASE, fov=360.0, policy="runs", steps=100_000, epochs=EPOCHS[100_000]),
     "panoramic-change": dict(LADDER_BASE, fov=360.0, weighting="change"),
     "panoramic-head": dict(LADDER_BASE, fov=360.0, change_head=1.0),
-    "panoramic-fit": dict(LADDER_BASE, fov=360.0, **FIT),
-    "panoramic-fit-100k": dict(LADDER_BASE, fov=360.0, **dict(FIT, **CONVERGE_100K), steps=100_000),
+    "panoramic-fit": dict(LADDER_BASE, fov=360.0, **FIT_40),
+    "panoramic-fit-100k": dict(LADDER_BASE, fov=360.0, **dict(FIT_40, epochs=12), steps=100_000),
 }
 """The ladder of controls, from "told the answer" to label-free; each rung removes one
 obstacle. The first four read simulator labels (privileged); from ``panoramic`` on, nothing
@@ -146,8 +150,8 @@ DESCRIBE = {
     "told-fit": "LADDER 1, fitted: told the answer, a decoder that sees the last image, moves weigh 10x, trained to convergence",
     "pose-fit": "LADDER 2, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x, trained to convergence",
     "pose-fit-bumps": "LADDER 3, fitted: as pose-fit, and a stop at the middle wall weighs 20 times a move",
-    "panoramic-fit": "LADDER 5, fitted, label-free: the panoramic camera, a decoder that sees the last image, moves weigh 10x, trained to convergence",
-    "panoramic-fit-100k": "LADDER 6, fitted, label-free: as panoramic-fit with 100,000 steps (at most 30 epochs)",
+    "panoramic-fit": "LADDER 5, fitted, label-free: the panoramic camera, a decoder that sees the last image, moves weigh 10x, 40 epochs",
+    "panoramic-fit-100k": "LADDER 6, fitted, label-free: as panoramic-fit with 100,000 steps (12 epochs)",
     "skip": "the fitted bundle's first part alone, label-free: a decoder that sees the last image (rung 0 otherwise)",
     "moves": "the second part alone, label-free: windows ending in a forward move weigh 10x",
     "converged": "the third part alone, label-free: rung 0 trained to convergence",
