@@ -1,26 +1,28 @@
 """Discovering space topology via sensory-motor prediction: simulator, model, training
 and metrics for the book in ``book/``.
 
-Public API (see the book's chapters for each part)::
+The face (each name's own ``help`` says more; the README's "In a course" runs them)::
 
-    room = src.make_room("invisible_wall")       # world.rooms      - "Building the rooms"
-    images = src.render(room, poses)              # world.camera     - "Building the rooms"
-    traj = src.collect(room, steps=10_000)        # world.trajectory - "Sensorimotor data"
-    env = src.FlatlandEnv(room="wall")            # world.env        - a gymnasium.Env
-    env = gymnasium.make("Flatland-wall-v0")      # the same, registered on import
-    run = src.train(src.TrainConfig(room="wall"))   # learning.train - "The predictive model and training"
-    z, poses = src.encode(run.model, traj)        # learning.inference - "What the agent learned"
-    src.metrics.all_metrics(z, poses, room)       # measures.metrics - "Measuring topology and going further"
+    room = src.make_room("invisible_wall")        # or src.Room(...) of src.Wall segments
+    images = src.render(room, poses)               # (N, 3, 256), channels first
+    traj = src.collect(room, steps=10_000, seed=0) # the paper's random walk: a src.Trajectory
+    traj = src.walk(room, start, actions)          # a walk through given (v, w) actions
+    env = gymnasium.make("Flatland-wall-normalised-v0")   # actions in [-1, 1]^2 (src.FlatlandEnv)
+    traj = src.rollout(env, src.RandomPolicy(env), steps=2_000, seed=0)   # an episode as a walk
+    run = src.train(src.TrainConfig.quick(room="wall"))   # a src.Run: model, history, latents
+    z, poses = src.encode(run, traj)               # the run's states on a walk
+    src.metrics.all_metrics(z, poses, room)        # the measures of the book
+    table = src.results_table("summary")           # a shipped result, as a pandas DataFrame
 
-The package's layers are its sub-packages, bottom to top: :mod:`src.world` (rooms, camera,
-physics, walks, the Gymnasium environment), :mod:`src.learning` (windows, model, training),
-:mod:`src.measures` (metrics, the behavioural test, verdicts), :mod:`src.figures` (pictures
-and tables for the book), :mod:`src.experiments` (the sweep, the investigation, benchmarks).
+Names: make_room, Room, Wall, ROOM_NAMES, render, cast, World, Trajectory, collect, walk,
+FlatlandEnv, RandomPolicy, rollout, ENV_IDS, InputError, ModelConfig, PredictiveModel,
+TrainConfig, RunOptions, Run, load_run, train, encode, predict, results_table; the module
+metrics. The sub-packages are the layers, bottom to top: world, learning, measures, figures
+(the book's pictures, ``src.figures.strip_figure``, ...), experiments.
 
-The names are loaded on first use (PEP 562), so ``import src`` is quick and ``import
-src.measures.metrics`` loads neither the simulator nor torch. Importing the package registers
-the Gymnasium environments (:mod:`src.world.registration`; nothing of the simulator is
-imported for it).
+``import src`` is quick: the names load on first use (PEP 562), and ``import
+src.measures.metrics`` loads neither the simulator nor torch. It registers the Gymnasium
+environments (:mod:`src.world.registration`) without importing the simulator.
 """
 from __future__ import annotations
 
@@ -34,21 +36,23 @@ _NAMES = {
     "render": "world.camera", "cast": "world.camera",
     "World": "world.physics",
     "Trajectory": "world.trajectory", "collect": "world.trajectory", "walk": "world.trajectory",
-    "FlatlandEnv": "world.env",
+    "FlatlandEnv": "world.env", "RandomPolicy": "world.policy", "rollout": "world.rollout",
     "InputError": "errors",
     "ModelConfig": "learning.model", "PredictiveModel": "learning.model",
     "TrainConfig": "learning.config", "RunOptions": "learning.config",
     "Run": "learning.runs", "load_run": "learning.runs",
     "train": "learning.train",
     "encode": "learning.inference", "predict": "learning.inference",
+    "results_table": "experiments.shipped",
 }
 """Public name -> the module (under ``src``) that defines it."""
 _MODULES = {"metrics": "measures.metrics"}
 """Modules on the face: ``src.metrics`` is :mod:`src.measures.metrics`."""
 
-ENV_IDS = register_envs()   # "Flatland-simple-v0", "Flatland-wall-v0", "Flatland-invisible_wall-v0"
-
-__all__ = ["__version__", "ENV_IDS", *_MODULES, *_NAMES]
+ENV_IDS = register_envs()   # "Flatland-<room>-v0" and "Flatland-<room>-normalised-v0" for each room
+PUBLIC = ("__version__", "ENV_IDS", *_MODULES, *_NAMES)
+"""Every public name of the face. (No ``__all__``: ``help(src)`` would print the whole
+documentation of every class in it, torch's and Gymnasium's included.)"""
 
 
 def __getattr__(name: str):
@@ -68,4 +72,4 @@ def __getattr__(name: str):
 
 
 def __dir__():
-    return sorted(set(globals()) | set(__all__))
+    return sorted(set(globals()) | set(PUBLIC))

@@ -58,3 +58,19 @@ def from_namespace(cls, ns: argparse.Namespace):
     """Build ``cls`` from parsed arguments (fields without options keep their defaults)."""
     names = {f.name for f in dataclasses.fields(cls) if "help" in f.metadata}
     return cls(**{k: v for k, v in vars(ns).items() if k in names})
+
+
+def documented(cls):
+    """Append each field's ``--help`` text to the docstring of the dataclass ``cls``, so that
+    ``help(cls)`` documents every field with the very line ``--help`` prints (one text, where
+    the field is defined)."""
+    lines = []
+    for f in dataclasses.fields(cls):
+        if "help" not in f.metadata:
+            continue
+        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        choices = f"; one of {', '.join(map(str, f.metadata['choices']))}" if "choices" in f.metadata else ""
+        lines.append(f"    {f.name} (default {default!r}{choices}): {f.metadata['help']}")
+    cls.__doc__ = (cls.__doc__ or "").rstrip() + "\n\n    Fields (the text of each is its ``--help`` line):\n\n" + "\n".join(lines) + "\n"
+    return cls
+

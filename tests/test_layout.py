@@ -135,8 +135,8 @@ FACE = ("make_room", "Room", "Wall", "ROOM_NAMES", "render", "cast", "World", "T
 def test_public_names_resolve():
     import src
 
-    assert set(FACE) <= set(src.__all__)
-    for name in src.__all__:
+    assert set(FACE) <= set(src.PUBLIC) <= set(dir(src))
+    for name in src.PUBLIC:
         assert getattr(src, name) is not None, name
     with pytest.raises(AttributeError):
         src.no_such_name

@@ -92,7 +92,7 @@ def test_tiny_model_overfits_tiny_data():
     tr = src.collect("simple", steps=120, seed=2)
     # 16-d code and state, Adam 3e-3: the 3-d model at lr 1e-2 stalls near 0.12-0.20 on some CPUs
     # and seeds (measured on an AMD EPYC), which says nothing about whether training works.
-    cfg = tiny(room="simple", steps=120, epochs=60, lr=3e-3, lr_final=3e-4, batch_size=32, run_length=8,
+    cfg = tiny(room="simple", steps=120, seed=2, epochs=60, lr=3e-3, lr_final=3e-4, batch_size=32, run_length=8,
                state_dim=16, code_dim=16)
     run = train(cfg, tr)
     h = run.history
@@ -113,8 +113,8 @@ def test_save_load_gives_identical_z(tmp_path, traj):
         assert (tmp_path / "run" / name).is_file()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "no temporary folder left"
     back = load_run(tmp_path / "run")
-    z1, p1 = encode(run.model, traj, "real")
-    z2, p2 = encode(back.model, traj, "real")
+    z1, p1 = encode(run.model, traj, "real", 0, windows="all")
+    z2, p2 = encode(back.model, traj, "real", 0, windows="all")
     np.testing.assert_array_equal(z1, z2)
     np.testing.assert_array_equal(p1, p2)
     lat = back.latents
@@ -240,9 +240,9 @@ def test_every_rung_trains_on_a_tiny_budget(rung, tmp_path):
     assert back.config == cfg and back.model.cfg.extra_dim == 1 * cfg.stop_input + 4 * cfg.pose_input
     traj = src.collect(cfg.room, 600, 0, policy=cfg.policy, fov=cfg.fov_rad)
     extras = extra_inputs(traj, cfg.room, cfg.stop_input, cfg.pose_input)
-    p = predict(back.model, traj, [100, 200], extras=extras)
-    np.testing.assert_allclose(p, predict(run.model, traj, [100, 200], extras=extras), atol=1e-6)
-    p0 = predict(back.model, traj, [100, 200], extras=extras, stop_last=True)
+    p = predict(back.model, traj, [100, 200], cfg.actions, cfg.seed, extras=extras)
+    np.testing.assert_allclose(p, predict(run, traj, [100, 200]), atol=1e-6)   # a Run brings its own extras
+    p0 = predict(back.model, traj, [100, 200], cfg.actions, cfg.seed, extras=extras, stop_last=True)
     assert p.shape == p0.shape == (2, 3, 256)
 
 

@@ -201,10 +201,11 @@ def test_env_same_seed_same_rollout_and_pickles():
 
 
 def test_either_or_rule():
-    assert src.FlatlandEnv.either_or([8.0, 0.3]) == (8.0, 0.0)
-    assert src.FlatlandEnv.either_or([2.0, -1.2]) == (0.0, -1.2)
+    env = src.FlatlandEnv()
+    assert env.either_or([8.0, 0.3]) == (8.0, 0.0)
+    assert env.either_or([2.0, -1.2]) == (0.0, -1.2)
     with pytest.raises(src.InputError):
-        src.FlatlandEnv.either_or([np.nan, 0.0])
+        env.either_or([np.nan, 0.0])
 
 
 def test_trajectory_file_round_trip(tmp_path):

@@ -7,6 +7,7 @@ import numpy as np
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import MaxNLocator
 
+from ..errors import InputError
 from ..learning.data import WINDOW, split_point, window_starts
 from ..world.actions import V_MAX, W_MAX
 from ..world.camera import render
@@ -37,14 +38,42 @@ def draw_strip(ax, image, label: str | None = None):
     return ax
 
 
-def strip_figure(images, labels=None, width: float = COLUMN_WIDTH):
-    """Observation strips, one row per image (N, 3, R), with optional row ``labels`` (chapters
-    "Embodiment", "Building the rooms")."""
-    images = np.asarray(images)
-    fig = new_figure((width, 0.45 * len(images) + 0.2))
-    axes = fig.subplots(len(images), 1, squeeze=False)[:, 0]
-    for i, ax in enumerate(axes):
-        draw_strip(ax, images[i], None if labels is None else labels[i])
+STRIP_ROWS = 12
+"""Up to this many images, :func:`strip_figure` draws one labelled strip per image; more
+become one picture with time down the page."""
+MAX_HEIGHT = 6.0
+"""The tallest :func:`strip_figure`, in inches, however many images it shows."""
+
+
+def strip_figure(images, labels=None, width: float = COLUMN_WIDTH, max_height: float = MAX_HEIGHT):
+    """Observation strips (chapters "Embodiment", "Building the rooms"): ``images`` (N, 3, R),
+    channels first, as :func:`src.render` and a trajectory's ``observations`` hold them.
+
+    Up to :data:`STRIP_ROWS` images: one strip per row, with optional row ``labels``. More (a
+    walk's hundreds of frames): one picture, image t in row t, time running down, at most
+    ``max_height`` inches tall and drawn in one call, so 1,000 frames take well under a second;
+    ``labels`` then name a few rows."""
+    images = np.asarray(images, dtype=float)
+    if images.ndim != 3 or images.shape[1] != 3 or len(images) < 1:
+        raise InputError(f"images must be (N, 3, R) with N >= 1, channels first, got shape {images.shape}")
+    if labels is not None and len(labels) != len(images):
+        raise InputError(f"give one label per image: {len(labels)} labels for {len(images)} images")
+    n = len(images)
+    if n <= STRIP_ROWS:
+        fig = new_figure((width, min(max_height, 0.45 * n + 0.2)))
+        axes = fig.subplots(n, 1, squeeze=False)[:, 0]
+        for i, ax in enumerate(axes):
+            draw_strip(ax, images[i], None if labels is None else labels[i])
+        return fig
+    fig = new_figure((width, min(max_height, 1.0 + 0.02 * n)))
+    ax = fig.add_subplot()
+    ax.imshow(np.clip(images, 0, 1).transpose(0, 2, 1), aspect="auto", interpolation="nearest")   # (N, R, 3)
+    ax.set_xlabel("pixel (0: the left of the view)")
+    if labels is None:
+        ax.set_ylabel("image (time step)")
+    else:
+        rows = np.unique(np.linspace(0, n - 1, min(n, 8)).round().astype(int))
+        ax.set_yticks(rows, [str(labels[r]) for r in rows])
     return fig
 
 

@@ -3,6 +3,6 @@
 Bottom to top: ``data`` (windows, the 2:1 time split, the action conditions, the privileged
 extra inputs), ``model`` (:class:`PredictiveModel` and its :class:`ModelConfig`), ``config``
 (:class:`TrainConfig`, what defines a run; :class:`RunOptions`, how it is written), ``step``
-(the shared-frame training step and its evaluation), ``runs`` (run folders), ``inference``
-(``encode``, ``predict``), ``train``. Built on :mod:`src.world` only.
+(the shared-frame training step and its evaluation), ``inference`` (``encode``, ``predict``),
+``runs`` (run folders, :class:`Run`), ``train``. Built on :mod:`src.world` only.
 """

@@ -11,7 +11,7 @@ import math
 from dataclasses import asdict, dataclass, fields
 
 from ..errors import InputError
-from ..options import arg
+from ..options import arg, documented
 from ..world.policy import POLICIES
 from ..world.rooms import ROOM_NAMES
 from .data import CONDITIONS, EXTRA_INPUTS, WINDOW, window_starts
@@ -21,19 +21,24 @@ WEIGHTINGS = ("uniform", "surprise", "bumps", "change", "moves")
 """Per-window loss weights (``src.train``): ``surprise``, ``change`` and ``moves`` are
 label-free (they read the images and the agent's own commands), ``bumps`` is a privileged
 positive control."""
+QUICK_EPOCHS = 20
+"""Epochs of :meth:`TrainConfig.quick` (the paper's run has 40)."""
 PANORAMIC = 360.0
 """A field of view of 360 degrees: one image fixes the position."""
 
 
+@documented
 @dataclass
 class TrainConfig:
-    """Everything that defines the result of one training run."""
+    """Everything that defines the result of one training run (``src.train``). The fields of
+    the walk (room, steps, seed, policy, fog, fov) say which trajectory it learns from:
+    :meth:`for_trajectory` reads them off a given one; :meth:`quick` is a short run."""
 
     room: str = arg("simple", "room the data is collected in", choices=ROOM_NAMES)
     actions: str = arg("real", "action condition: real, zero (no actions) or shuffled", choices=CONDITIONS)
     seed: int = arg(0, "one seed for the data, the initial weights, the batch order and the shuffle")
     steps: int = arg(10_000, "length of the random trajectory (paper: 10,000)")
-    policy: str = arg("random", "random (the paper's) or runs (persistent forward runs)", choices=POLICIES)
+    policy: str = arg("random", "random (the paper's) or runs (persistent forward runs); a given trajectory names its own (hand-made, rollout:random, ...: see TrainConfig.for_trajectory)", choices=POLICIES)
     fog: float | None = arg(None, "distance shading of the camera, range in px, or none (paper: none)")
     fov: float = arg(90.0, "the camera's field of view in degrees (paper: 90; 360 is panoramic, so that one image fixes the position)")
     n: int = arg(WINDOW, "window length: n - 1 inputs and a target (paper: 15)")
@@ -99,14 +104,37 @@ class TrainConfig:
         known = {f.name for f in fields(cls)}
         return cls(**{k: v for k, v in d.items() if k in known})
 
+    @classmethod
+    def quick(cls, **changes) -> "TrainConfig":
+        """A short run for a lab: the paper's settings (10,000 steps, 3-d state) with
+        :data:`QUICK_EPOCHS` epochs instead of 40, then ``changes`` (any field).
 
+        QUICK_EXPECT
+        """
+        return cls(**{"epochs": QUICK_EPOCHS, **changes})
+
+    @classmethod
+    def for_trajectory(cls, trajectory, **changes) -> "TrainConfig":
+        """The config of a run on ``trajectory``: its room, steps, seed (if it records one),
+        policy, fog and field of view read from ``trajectory.meta``, then ``changes`` (any other
+        field, e.g. ``epochs=5``). ``src.train(config, trajectory=trajectory)`` accepts it, and
+        the run records where its data came from (a rollout's policy is ``rollout:...``)."""
+        m = trajectory.meta
+        walk = dict(room=m.get("room"), steps=len(trajectory), policy=m.get("policy"), fog=m.get("fog"),
+                    fov=math.degrees(m.get("fov", math.radians(90.0))))
+        if m.get("seed") is not None:
+            walk["seed"] = int(m["seed"])
+        return cls(**{**walk, **changes})
+
+
+@documented
 @dataclass
 class RunOptions:
     """How a run is written and shown; none of it changes the result."""
 
     device: str = arg("auto", "auto, cpu or cuda", choices=("auto", "cpu", "cuda"))
     data: str = arg("", "train on this trajectory file (from `collect`) instead of collecting; it must match room, steps, seed, policy and fog")
-    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none")
+    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none (in Python); a folder that holds another run is refused unless --overwrite")
     overwrite: bool = arg(False, "replace an output folder that holds another run")
     progress: bool = arg(False, "show a progress bar")
 
@@ -116,6 +144,7 @@ class TrainArgs(RunOptions, TrainConfig):
     """Train one predictive model and save its run folder."""
 
     progress: bool = arg(True, "show a progress bar")
+    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: runs/<room>-<actions>-<seed>; a folder that holds another run (other settings) is refused: give another --out, or --overwrite to replace it")
 
     def config(self) -> TrainConfig:
         return TrainConfig(**{f.name: getattr(self, f.name) for f in fields(TrainConfig)})
@@ -124,4 +153,4 @@ class TrainArgs(RunOptions, TrainConfig):
         return RunOptions(**{f.name: getattr(self, f.name) for f in fields(RunOptions)})
 
 
-__all__ = ["TrainConfig", "RunOptions", "TrainArgs", "WEIGHTINGS", "PANORAMIC", "asdict"]
+__all__ = ["TrainConfig", "RunOptions", "TrainArgs", "WEIGHTINGS", "PANORAMIC", "QUICK_EPOCHS", "asdict"]

@@ -22,21 +22,79 @@ import torch
 from ..errors import InputError, check_folder_writable, write_json
 from ..version import __version__
 from .config import RunOptions, TrainConfig
+from .inference import encode, predict
 from .model import ModelConfig, PredictiveModel
 
 RUN_FILES = ("config.json", "model.pt", "history.json", "latents.npz")
 
 
-@dataclass
+HISTORY = {
+    "train": "mean training loss (MSE per pixel) of each epoch, list",
+    "val": "validation loss of each epoch, list",
+    "lr": "learning rate of each epoch, list",
+    "epoch_seconds": "seconds each epoch took, list",
+    "reference": "validation MSE of two predictors that learn nothing: 'mean_image' (the mean training "
+                 "image) and 'copy_last' (copying o_{n-1}); a model is worth something below both",
+    "best_val": "the lowest validation loss, that of the weights kept",
+    "best_epoch": "the epoch whose weights are kept, the number `python -m src train` prints",
+    "seconds_to_best": "seconds from the start of training to the end of the best epoch",
+    "seconds": "seconds the whole training took",
+    "n_parameters": "weights of the model",
+    "train_windows": "training windows (the first two thirds of the walk)",
+    "val_windows": "validation windows (the last third)",
+    "bump_windows": "with weighting='bumps' only: training windows whose last move the middle wall stopped",
+}
+"""The keys of :attr:`Run.history` (``history.json``), with what each holds."""
+LATENTS = {
+    "z": "float32 (N, state): the LSTM state after each validation window's inputs",
+    "poses": "float32 (N, 3): the pose (x, y, theta) at which each window's target o_n was seen",
+    "starts": "int64 (N,): each validation window's first frame",
+    "error": "float32 (N,): each window's prediction MSE",
+    "pred": "float32 (K, 3, R): the predicted o_n of K example windows (channels first)",
+    "target": "float32 (K, 3, R): their true o_n",
+    "recent": "float32 (K, 3, 3, R): their last three frames o_{n-2}, o_{n-1}, o_n",
+    "example_starts": "int64 (K,): the example windows' first frames",
+}
+"""The keys of :attr:`Run.latents` (``latents.npz``), with what each holds: N validation
+windows, K = ``config.examples`` examples of them."""
+
+
+@dataclass(repr=False)
 class Run:
     """What :func:`src.learning.train.train` returns: the model (best validation weights), its config,
-    the per-epoch history and the latent states of every validation window."""
+    the per-epoch history and the latent states of every validation window.
+
+    ``run.encode(traj)`` and ``run.predict(traj, starts)`` read a trajectory with the run's own
+    action condition, seed and window length (:mod:`src.learning.inference`).
+    """
 
     config: TrainConfig
     model: PredictiveModel
     history: dict
     latents: dict | None
     out: Path | None = None
+
+    def __repr__(self) -> str:
+        c, h = self.config, self.history
+        best = (f"best_val={h['best_val']:.4f} at best_epoch={h['best_epoch']}, copy_last={h['reference']['copy_last']:.4f}"
+                if "best_val" in h else "no history")
+        lat = "latents: none" if self.latents is None else f"latents: {len(self.latents['z'])} windows"
+        out = "" if self.out is None else f", out={str(self.out)!r}"
+        return (f"Run(room={c.room!r}, actions={c.actions!r}, seed={c.seed}, steps={c.steps}, "
+                f"state_dim={c.state_dim}; {best}; {lat}{out})")
+
+    def encode(self, trajectory, windows: str = "validation", starts=None):
+        """``(z, poses)`` of ``trajectory``'s windows with this run's settings (:func:`src.encode`)."""
+        return encode(self, trajectory, windows=windows, starts=starts)
+
+    def predict(self, trajectory, starts, stop_last: bool = False):
+        """Predicted o_n of the windows ``starts`` with this run's settings (:func:`src.predict`)."""
+        return predict(self, trajectory, starts, stop_last=stop_last)
+
+
+Run.__doc__ += ("\n    ``history`` keys:\n\n" + "".join(f"    - ``{k}``: {v}\n" for k, v in HISTORY.items())
+                + "\n    ``latents`` keys (None for a folder shipped without ``latents.npz``):\n\n"
+                + "".join(f"    - ``{k}``: {v}\n" for k, v in LATENTS.items()))
 
 
 def run_name(room: str, actions: str, seed: int) -> str:
@@ -61,8 +119,14 @@ def check_out(out, config: TrainConfig, overwrite: bool = False) -> None:
     if out.is_dir() and any(out.iterdir()) and not overwrite:
         if not (out / "config.json").is_file():
             raise InputError(f"{out} exists and is not a run folder; choose another --out or pass --overwrite")
-        what = "the same run" if stored_identity(out) == config.identity() else "another run"
-        raise InputError(f"{out} already holds {what}; choose another --out or pass --overwrite")
+        stored = stored_identity(out)
+        if stored == config.identity():
+            raise InputError(f"{out} already holds this run (load it with src.load_run); choose another --out "
+                             "or pass --overwrite")
+        differ = [f"{k} {stored[k]!r} there, {v!r} here" for k, v in config.identity().items()
+                  if stored is not None and stored.get(k) != v]
+        what = f" ({'; '.join(differ[:4])}{'; ...' if len(differ) > 4 else ''})" if differ else ""
+        raise InputError(f"{out} already holds another run{what}; choose another --out or pass --overwrite")
     check_folder_writable(out.parent)
 
 
@@ -160,5 +224,5 @@ def find_run(config: TrainConfig, folders) -> Run | None:
     return None
 
 
-__all__ = ["Run", "RUN_FILES", "run_name", "save_run", "check_out", "load_config", "load_model", "load_run", "find_run",
+__all__ = ["Run", "RUN_FILES", "HISTORY", "LATENTS", "run_name", "save_run", "check_out", "load_config", "load_model", "load_run", "find_run",
            "stored_identity"]

@@ -24,6 +24,7 @@ import torch
 
 from ..errors import InputError
 from ..world.moves import outcomes
+from ..world.physics import RADIUS
 from ..world.trajectory import Trajectory, collect
 from .config import RunOptions, TrainArgs, TrainConfig
 from .data import extra_inputs, window_starts
@@ -82,16 +83,31 @@ def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu", room: Room |
     return tensors(traj, config.actions, config.seed, device, extras)
 
 
-def load_matching(config: TrainConfig, path) -> Trajectory:
-    """Load the trajectory file ``path`` and check that it is the one ``config`` describes."""
-    traj = Trajectory.load(path, room=config.room)
-    want = dict(steps=config.steps, seed=config.seed, policy=config.policy, fog=config.fog)
-    bad = [f"{k} {traj.meta.get(k)!r} (expected {v!r})" for k, v in want.items() if traj.meta.get(k) != v]
-    if not math.isclose(traj.meta.get("fov", config.fov_rad), config.fov_rad):
-        bad.append(f"fov {traj.meta.get('fov')!r} (expected {config.fov_rad!r})")
+def check_matching(config: TrainConfig, traj: Trajectory, source: str = "the trajectory") -> Trajectory:
+    """Return ``traj`` if it is the walk ``config`` describes, else refuse in one line: its room,
+    its length (``steps``), its seed (where it records one: a hand-made walk has none), its policy,
+    fog, field of view and body radius must be the config's. :meth:`TrainConfig.for_trajectory`
+    builds the config that matches a trajectory."""
+    m = traj.meta
+    have = dict(room=m.get("room"), steps=len(traj), policy=m.get("policy"), fog=m.get("fog"))
+    want = dict(room=config.room, steps=config.steps, policy=config.policy, fog=config.fog)
+    if m.get("seed") is not None:
+        have["seed"], want["seed"] = m["seed"], config.seed
+    bad = [f"{k} {have[k]!r} (expected {v!r})" for k, v in want.items() if have[k] != v]
+    if not math.isclose(m.get("fov", config.fov_rad), config.fov_rad):
+        bad.append(f"fov {m.get('fov')!r} rad (expected {config.fov_rad!r})")
+    if not math.isclose(m.get("radius", RADIUS), RADIUS):
+        bad.append(f"radius {m.get('radius')!r} (expected {RADIUS!r})")
     if bad:
-        raise InputError(f"{path} does not match the run: " + ", ".join(bad))
+        hint = "" if source != "the trajectory" else "; TrainConfig.for_trajectory(traj) builds the config that matches"
+        raise InputError(f"{source} does not match the run: " + ", ".join(bad) + hint)
     return traj
+
+
+def load_matching(config: TrainConfig, path) -> Trajectory:
+    """Load the trajectory file ``path`` and check that it is the one ``config`` describes
+    (:func:`check_matching`)."""
+    return check_matching(config, Trajectory.load(path, room=config.room), str(path))
 
 
 def bump_windows(traj: Trajectory, room, starts, n: int) -> np.ndarray:
@@ -101,11 +117,29 @@ def bump_windows(traj: Trajectory, room, starts, n: int) -> np.ndarray:
 
 
 def train(config: TrainConfig, trajectory: Trajectory | None = None, options: RunOptions | None = None) -> Run:
-    """Train one model (see the module docstring) and return a :class:`~src.learning.runs.Run`.
+    """Train one predictive model and return its :class:`~src.learning.runs.Run`.
 
-    The trajectory is collected from ``config`` (room, steps, seed, policy, fog) unless given
-    (or named by ``options.data``). If ``options.out`` is set, the run folder is written
-    atomically (:func:`src.learning.runs.save_run`).
+    - ``config``: a :class:`~src.learning.config.TrainConfig`, everything that defines the result
+      (``help(src.TrainConfig)`` lists its fields; ``TrainConfig.quick()`` is a short run);
+    - ``trajectory``: the walk to learn from. By default it is collected from the config
+      (``collect(room, steps, seed, policy, fog)``); a given one must be that walk, or one whose
+      ``meta`` the config matches (room, steps, seed, policy, fog, camera; one-line error
+      otherwise): ``TrainConfig.for_trajectory(traj, epochs=...)`` builds such a config;
+    - ``options``: a :class:`~src.learning.config.RunOptions`, how the run is written and shown:
+      ``out`` (a run folder, written atomically; refused if it holds another run unless
+      ``overwrite``), ``data`` (a trajectory file instead of ``trajectory``), ``progress``,
+      ``device``. By default nothing is written.
+
+    The walk is split 2:1 in time into windows of n frames; each epoch trains on the first
+    two thirds and measures the validation loss (MSE per pixel of o_n) on the rest; the weights
+    of the best validation epoch are kept. Same seed and thread count on the CPU, same numbers.
+
+    Returns ``Run(config, model, history, latents, out)``: ``run.history`` holds the losses per
+    epoch, ``best_val``, ``best_epoch`` and ``reference`` (the losses of the mean image and of
+    copying o_{n-1}: a model is worth something below both); ``run.latents`` the state z and
+    pose of every validation window (:data:`src.learning.runs.HISTORY` and
+    :data:`~src.learning.runs.LATENTS` describe every key); ``run.encode(traj)`` reads another
+    walk with the run's settings.
     """
     options = options or RunOptions()
     config.validate()
@@ -113,8 +147,12 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         check_out(options.out, config, options.overwrite)
     torch.set_num_threads(config.threads)
     device = pick_device(options.device)
+    if trajectory is not None and options.data:
+        raise InputError("give a trajectory or options.data, not both")
     if trajectory is None and options.data:
         trajectory = load_matching(config, options.data)
+    elif trajectory is not None:
+        check_matching(config, trajectory)
     room = as_room(config.room)   # the one conversion of the room's name: every step below gets the Room
     traj = trajectory if trajectory is not None else collect_for(config, room)
     n = config.n
@@ -230,5 +268,5 @@ def cli_train(args: TrainArgs) -> None:
 
 
 __all__ = ["train", "TrainConfig", "RunOptions", "BUMP_WEIGHT", "CHANGE_FLOOR", "CHANGED", "MOVE_WEIGHT", "collect_for", "inputs_for",
-           "lr_factor", "validation_latents", "pick_device", "load_matching", "bump_windows",
+           "lr_factor", "validation_latents", "pick_device", "load_matching", "check_matching", "bump_windows",
            "cli_train"]

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from .rooms import Room
+from .rooms import Room, as_room
 
 FOV = np.pi / 2
 """Field of view in radians (paper: pi/2)."""
@@ -50,12 +50,13 @@ def ray_angles(theta: np.ndarray, fov: float = FOV, resolution: int = RESOLUTION
     return np.asarray(theta, dtype=np.float64)[:, None] + offsets[None, :]
 
 
-def cast(room: Room, poses, fov: float = FOV, resolution: int = RESOLUTION, visible_only: bool = True):
-    """Cast every ray of every pose.
+def cast(room: Room | str, poses, fov: float = FOV, resolution: int = RESOLUTION, visible_only: bool = True):
+    """Cast every ray of every pose in ``room`` (a :class:`~src.world.rooms.Room` or a room's name).
 
     Returns ``(dist, wall)``: float64 (N, R) distance to the first hit and int (N, R) index
     of the wall hit, into ``room.walls`` (-1 where a ray hits nothing).
     """
+    room = as_room(room)
     poses = check_poses(poses)
     index = np.array([i for i, w in enumerate(room.walls) if w.visible or not visible_only], dtype=np.int64)
     seg = room.segments()[index]  # (W, 2, 2)
@@ -85,13 +86,16 @@ def cast(room: Room, poses, fov: float = FOV, resolution: int = RESOLUTION, visi
     return dist, wall
 
 
-def render(room: Room, poses, fog: float | None = None, fov: float = FOV, resolution: int = RESOLUTION) -> np.ndarray:
-    """First-person images of ``room`` from ``poses`` (N, 3) as float32 (N, 3, 256) in [0, 1].
+def render(room: Room | str, poses, fog: float | None = None, fov: float = FOV, resolution: int = RESOLUTION) -> np.ndarray:
+    """First-person images of ``room`` (a :class:`~src.world.rooms.Room` or a room's name) from
+    ``poses`` (N, 3) as float32 (N, 3, 256) in [0, 1], channels first: ``images[i, c, j]`` is
+    colour c of pixel j (``plt.imshow`` wants ``images[i].T[None]``, (1, 256, 3)).
 
     ``fog``: None (default) for flat colours, or a range in px for Flatland's shading.
     """
     if fog is not None and not (np.isfinite(fog) and fog > 0):
         raise InputError(f"fog must be a positive range in px or None, got {fog!r}")
+    room = as_room(room)
     dist, wall = cast(room, poses, fov, resolution)
     palette = np.vstack([room.colors(), np.zeros((1, 3))])  # index -1 -> black
     img = palette[wall]  # (N, R, 3)

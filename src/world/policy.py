@@ -1,12 +1,13 @@
 """The random agent's policies (chapter "Sensorimotor data"): the paper's move-or-turn walk and
-the forward-runs exploration variant. Actions are (v, w) pairs with the unused entry 0
+the forward-runs exploration variant, and the paper's walk as a sampler for the Gymnasium
+environment (:class:`RandomPolicy`). Actions are (v, w) pairs with the unused entry 0
 (:mod:`src.world.actions`)."""
 from __future__ import annotations
 
 import numpy as np
 
 from ..errors import InputError
-from .actions import V_MAX, W_MAX
+from .actions import V_MAX, W_MAX, to_normalised
 
 P_MOVE = 0.5
 """Probability that a random step is a move rather than a turn (our choice)."""
@@ -44,4 +45,37 @@ def random_actions(n: int, rng: np.random.Generator, policy: str = "random", p_m
     return a.astype(np.float32)
 
 
-__all__ = ["random_actions", "P_MOVE", "POLICIES"]
+class RandomPolicy:
+    """The paper's random policy as a sampler for a :class:`~src.world.env.FlatlandEnv`:
+    ``policy(observation)`` returns one action, a move v ~ U(0, 10) with probability
+    ``p_move``, else a turn w ~ U(-pi/2, pi/2), in the environment's units (physical (v, w), or
+    the normalised pair of :func:`~src.world.actions.to_normalised`). It ignores the observation.
+
+    It draws from the environment's ``action_space`` generator, which ``env.reset(seed=...)``
+    seeds, so a rollout is fixed by the reset seed. (``action_space.sample()`` is uniform over
+    the box, not this policy: it moves half the time too, but with larger steps and turns.)
+    The same policy as ``random_actions(..., "random")`` draw for draw it is not: that one
+    draws all of a walk's coins, then speeds, then turns at once.
+    """
+
+    name = "random"
+
+    def __init__(self, env, p_move: float = P_MOVE):
+        if not 0.0 <= p_move <= 1.0:
+            raise InputError(f"p_move must be in [0, 1], got {p_move!r}")
+        self.env, self.p_move = env, float(p_move)
+
+    def __call__(self, observation=None) -> np.ndarray:
+        rng = self.env.action_space.np_random
+        if rng.random() < self.p_move:
+            v, w = rng.uniform(0.0, V_MAX), 0.0
+        else:
+            v, w = 0.0, rng.uniform(-W_MAX, W_MAX) or 1e-6   # a turn of exactly 0 would read as "move 0"
+        a = to_normalised((v, w)) if getattr(self.env.unwrapped, "normalised", False) else (v, w)
+        return np.array(a, dtype=np.float32)
+
+    def __repr__(self) -> str:
+        return f"RandomPolicy(p_move={self.p_move})"
+
+
+__all__ = ["random_actions", "RandomPolicy", "P_MOVE", "POLICIES"]

@@ -1,9 +1,11 @@
 """Trajectories: what the agent saw and did on one walk, their files, and the walks that make
 them (chapter "Sensorimotor data").
 
-A :class:`Trajectory` of T steps holds ``observations`` (T, 3, 256) float32,
-``actions`` (T, 2) float32 (v, w), ``poses`` (T, 3) float32 (x, y, theta) and
-``blocked_by`` (T,) int16 (the wall that stopped move t, or -1), plus ``meta``.
+A :class:`Trajectory` of T steps holds ``observations`` (T, 3, 256) float32, channels first
+(colour, then pixel: ``plt.imshow`` wants ``observations[t].T[None]``, or use
+:func:`src.figures.strip_figure`), ``actions`` (T, 2) float32 (v, w), ``poses`` (T, 3)
+float32 (x, y, theta) and ``blocked_by`` (T,) int16 (the wall that cut move t short, slides
+included, or -1; :mod:`src.world.moves` says which were stops), plus ``meta``.
 
 Files are ``.npz`` with those arrays and a JSON ``meta`` string (room, seed, steps, policy,
 the world's settings and the package version), written atomically.
@@ -22,7 +24,7 @@ import numpy as np
 
 from ..errors import InputError, atomic_path
 from ..version import __version__
-from .actions import V_MAX, W_MAX
+from .actions import V_MAX, W_MAX, either_or_all
 from .camera import FOV, RESOLUTION, render
 from .physics import RADIUS, SUBSTEP, World
 from .policy import P_MOVE, random_actions
@@ -37,9 +39,10 @@ def world_settings(radius: float, fog: float | None, fov: float = FOV) -> dict:
                 v_max=V_MAX, w_max=W_MAX, substep=SUBSTEP, version=__version__)
 
 
-@dataclass
+@dataclass(repr=False)
 class Trajectory:
-    """One run of the agent in one room (see :func:`src.collect`)."""
+    """One run of the agent in one room (see :func:`src.collect`): the arrays of the module
+    docstring and ``meta`` (room, seed, steps, policy, the world's settings)."""
 
     observations: np.ndarray
     actions: np.ndarray
@@ -57,6 +60,12 @@ class Trajectory:
 
     def __len__(self) -> int:
         return len(self.observations)
+
+    def __repr__(self) -> str:
+        m = self.meta
+        shapes = ", ".join(f"{k} {tuple(getattr(self, k).shape)}" for k in ARRAYS)
+        return (f"Trajectory(room={m.get('room')!r}, steps={len(self)}, seed={m.get('seed')!r}, "
+                f"policy={m.get('policy')!r}; {shapes})")
 
     def save(self, path) -> Path:
         """Write the trajectory to ``path`` (.npz), atomically."""
@@ -110,6 +119,8 @@ def collect(room, steps: int = 10_000, seed: int = 0, policy: str = "random", fo
     room = as_room(room)
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
         raise InputError(f"steps must be a whole number >= 1, got {steps!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError(f"seed must be a whole number >= 0, got {seed!r}")
     start_rng, action_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
     actions = random_actions(int(steps), action_rng, policy)
     start = World(room, radius).random_pose(start_rng)
@@ -119,19 +130,25 @@ def collect(room, steps: int = 10_000, seed: int = 0, policy: str = "random", fo
 
 def walk(room, start, actions, fog: float | None = None, radius: float = RADIUS, progress: bool = False,
          meta: dict | None = None, fov: float = FOV):
-    """Step the world from pose ``start`` through the given ``actions`` (T, 2) (v, w) with
-    the unused entry 0; return the :class:`Trajectory` of T steps. This is what
-    :func:`collect` does with random actions; use it for hand-made walks."""
+    """Step the world from pose ``start`` through the given ``actions`` (T, 2) (v, w); return
+    the :class:`Trajectory` of T steps. This is what :func:`collect` does with random actions;
+    use it for hand-made walks.
+
+    Each action goes through the either/or rule (:func:`src.world.actions.either_or`, the
+    environment's rule too): it moves by v when v / 10 >= |w| / (pi/2), else it turns by w, and
+    the trajectory records what was done, (v, 0) or (0, w). An action outside
+    [0, 10] x [-pi/2, pi/2] is refused."""
     room = as_room(room)
     actions = np.asarray(actions, dtype=np.float32)
     if actions.ndim != 2 or actions.shape[1] != 2 or len(actions) < 1 or not np.all(np.isfinite(actions)):
         raise InputError(f"actions must be a finite (T, 2) array with T >= 1, got shape {actions.shape}")
+    act64 = either_or_all(actions)   # (T, 2) float64, each row (v, 0) or (0, w)
+    actions = act64.astype(np.float32)
     world = World(room, radius)
     world.place(start)
     steps = len(actions)
     poses = np.empty((steps, 3))
     blocked = np.empty(steps, dtype=np.int16)
-    act64 = actions.astype(np.float64)
     it = range(steps)
     if progress:
         from tqdm.auto import tqdm
