@@ -7,6 +7,7 @@ import inspect
 import json
 import math
 import pydoc
+import re
 import subprocess
 import sys
 import time
@@ -167,7 +168,22 @@ def test_help_of_train_is_complete_and_help_of_src_short():
     text = pydoc.render_doc(src, renderer=pydoc.plaintext)
     assert len(text.splitlines()) < 120, len(text.splitlines())
     for name in src.PUBLIC:
-        assert name.startswith("__") or f" {name}" in inspect.getdoc(src), name   # the docstring names every one
+        assert name.startswith("__") or re.search(rf"\b{name}\b", inspect.getdoc(src)), name   # it names every one
+
+
+def test_every_dotted_name_in_the_readme_resolves():
+    import importlib
+
+    names = set(re.findall(r"\b(src(?:\.[A-Za-z_][A-Za-z0-9_]*)+)", (ROOT / "README.md").read_text()))
+    assert len(names) > 10
+    for dotted in names:
+        obj, path = src, "src"
+        for part in dotted.split(".")[1:]:
+            path += "." + part
+            try:
+                obj = getattr(obj, part)
+            except AttributeError:
+                obj = importlib.import_module(path)   # ModuleNotFoundError: the README names nothing
 
 
 # --- 3. Gymnasium's conventions ------------------------------------------------------------------
