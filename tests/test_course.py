@@ -333,8 +333,6 @@ def test_train_out_says_what_it_does_and_a_rerun_with_other_settings_says_what_d
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="history['best_epoch'] counts from 0 and the command line prints it + 1 "
-                   "until the lead's change to history['best_epoch'] is merged")
 def test_the_command_line_prints_best_epoch_as_the_history_holds_it(tmp_path):
     out = tmp_path / "r"
     done = subprocess.run([sys.executable, "-m", "src", "train", "--room", "simple", "--steps", "300", "--epochs", "3",

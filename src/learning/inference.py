@@ -47,7 +47,7 @@ def _settings(model, trajectory, actions, seed, n, extras):
     return model, actions, seed, WINDOW if n is None else n, extras
 
 
-def _run(model, trajectory, starts, actions: str, seed: int, n: int, extras=None, stop_last: bool = False):
+def _run(model, trajectory, starts, actions: str, seed: int, n: int, extras=None, twin=()):
     if actions not in CONDITIONS:
         raise InputError(f"unknown action condition {actions!r}; choose one of: {', '.join(CONDITIONS)}")
     if (0 if extras is None else np.asarray(extras).shape[1]) != model.cfg.extra_dim:
@@ -55,7 +55,7 @@ def _run(model, trajectory, starts, actions: str, seed: int, n: int, extras=None
                          "(src.learning.data.extra_inputs)")
     device = next(model.parameters()).device
     obs, act = tensors(trajectory, actions, seed, device, extras)
-    return evaluate(model, obs, act, np.asarray(starts), n, model.cfg.target, stop_last=stop_last)
+    return evaluate(model, obs, act, np.asarray(starts), n, model.cfg.target, twin=twin)
 
 
 def window_choice(trajectory, n: int, windows: str = "validation") -> np.ndarray:
@@ -89,13 +89,14 @@ def encode(model, trajectory, actions: str | None = None, seed: int | None = Non
 
 @torch.no_grad()
 def predict(model, trajectory, starts, actions: str | None = None, seed: int | None = None, n: int | None = None,
-            extras=None, stop_last: bool = False):
+            extras=None, twin=()):
     """Predicted o_n (W, 3, R) as numpy, channels first, for the windows ``starts`` (delta models:
     o_{n-1} + change). ``model``: a Run (its own settings) or a bare model with ``actions`` and
-    ``seed`` (as :func:`encode`). ``stop_last=True``: each window predicted with v of its last
-    action set to 0."""
+    ``seed`` (as :func:`encode`). ``twin``: columns of each window's last input set to 0 (the
+    v = 0 twin of the blur-free reading, :func:`src.learning.data.twin_columns`); ``()``: the
+    real prediction."""
     model, actions, seed, n, extras = _settings(model, trajectory, actions, seed, n, extras)
-    _, _, _, pred = _run(model, trajectory, starts, actions, seed, n, extras, stop_last)
+    _, _, _, pred = _run(model, trajectory, starts, actions, seed, n, extras, twin)
     return pred.cpu().numpy()
 
 

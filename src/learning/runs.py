@@ -36,7 +36,11 @@ HISTORY = {
     "reference": "validation MSE of two predictors that learn nothing: 'mean_image' (the mean training "
                  "image) and 'copy_last' (copying o_{n-1}); a model is worth something below both",
     "best_val": "the lowest validation loss, that of the weights kept",
-    "best_epoch": "the epoch whose weights are kept, the number `python -m src train` prints",
+    "best_epoch": "the epoch whose weights are kept, counted from 1 (the number `python -m src train` prints)",
+    "epochs_run": "epochs trained: config.epochs, or fewer when early stopping ended the run",
+    "stopped": "why training ended: 'epochs' (all of config.epochs) or 'patience' (early stopping)",
+    "patience": "the config's patience (0: no early stopping)",
+    "min_delta": "the config's min_delta: the relative improvement that counts, with patience",
     "seconds_to_best": "seconds from the start of training to the end of the best epoch",
     "seconds": "seconds the whole training took",
     "n_parameters": "weights of the model",
@@ -87,9 +91,9 @@ class Run:
         """``(z, poses)`` of ``trajectory``'s windows with this run's settings (:func:`src.encode`)."""
         return encode(self, trajectory, windows=windows, starts=starts)
 
-    def predict(self, trajectory, starts, stop_last: bool = False):
+    def predict(self, trajectory, starts, twin=()):
         """Predicted o_n of the windows ``starts`` with this run's settings (:func:`src.predict`)."""
-        return predict(self, trajectory, starts, stop_last=stop_last)
+        return predict(self, trajectory, starts, twin=twin)
 
 
 Run.__doc__ += ("\n    ``history`` keys:\n\n" + "".join(f"    - ``{k}``: {v}\n" for k, v in HISTORY.items())
