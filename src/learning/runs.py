@@ -96,7 +96,7 @@ class Run:
         return predict(self, trajectory, starts, twin=twin)
 
 
-Run.__doc__ += ("\n    ``history`` keys:\n\n" + "".join(f"    - ``{k}``: {v}\n" for k, v in HISTORY.items())
+Run.__doc__ = (Run.__doc__ or "") + ("\n    ``history`` keys:\n\n" + "".join(f"    - ``{k}``: {v}\n" for k, v in HISTORY.items())
                 + "\n    ``latents`` keys (None for a folder shipped without ``latents.npz``):\n\n"
                 + "".join(f"    - ``{k}``: {v}\n" for k, v in LATENTS.items()))
 

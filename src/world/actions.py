@@ -8,8 +8,8 @@ and :class:`~src.world.env.FlatlandEnv` both apply it:
     move by v (and drop w)  when  v / V_MAX >= |w| / W_MAX,   else turn by w (and drop v).
 
 A pair with one entry 0, as every random action is, is unchanged by it: (v, 0) moves, (0, w)
-with w != 0 turns. Actions outside [0, V_MAX] x [-W_MAX, W_MAX] are refused, not clipped (a relative slack of 1e-6
-lets the float32 bounds of a Gymnasium ``Box`` through).
+with w != 0 turns. Actions outside [0, V_MAX] x [-W_MAX, W_MAX] are refused, not clipped (a
+relative slack of 1e-6 lets the float32 bounds of a Gymnasium ``Box`` through).
 
 The environment's *normalised* actions a = (a_v, a_w) in [-1, 1]^2 are mapped affinely onto
 that box, as Stable-Baselines3 rescales a normalised action (:func:`from_normalised`):
@@ -54,7 +54,9 @@ def _check(a: np.ndarray, low, high, units: str) -> None:
 
 
 BOX = ((0.0, -W_MAX), (V_MAX, W_MAX), "[0, 10] px x [-pi/2, pi/2] rad")
+"""The physical actions (v, w): low, high and how an error names them."""
 UNIT = ((-1.0, -1.0), (1.0, 1.0), "[-1, 1] x [-1, 1]")
+"""The normalised actions (a_v, a_w)."""
 
 
 def either_or_all(actions) -> np.ndarray:
@@ -72,15 +74,12 @@ def either_or_all(actions) -> np.ndarray:
 
 
 def _one(action, box) -> tuple[float, float]:
-    """One action as two floats, checked against ``box`` (quick: no arrays when it is fine)."""
+    """One action as two floats, checked against ``box`` (low, high, units)."""
     try:
         x, y = (float(c) for c in np.ravel(action))
     except (TypeError, ValueError):
         raise InputError(f"an action is one pair of numbers, got {action!r}") from None
-    (lx, ly), (hx, hy), _ = box
-    if not (lx - _SLACK * max(abs(lx), abs(hx)) <= x <= hx + _SLACK * max(abs(lx), abs(hx))
-            and ly - _SLACK * max(abs(ly), abs(hy)) <= y <= hy + _SLACK * max(abs(ly), abs(hy))):
-        _check(np.array([[x, y]]), *box)   # raises, with the message (NaN lands here too)
+    _check(np.array([[x, y]]), *box)
     return x, y
 
 
