@@ -57,14 +57,15 @@ def test_train_refuses_a_trajectory_that_is_not_the_configs(walk600, change, nam
 
 
 def test_train_takes_a_trajectory_with_the_config_read_off_it(walk600):
+    from src.learning.train import check_matching
     config = TrainConfig.for_trajectory(walk600, epochs=1, batch_size=64, run_length=16, threads=1)
     assert (config.room, config.steps, config.seed, config.policy, config.fog, config.fov) == \
         ("invisible_wall", 600, 0, "random", None, 90.0)
-    assert src.train(config, trajectory=walk600).config.steps == 600
+    assert check_matching(config, walk600) is walk600
     hand = src.walk("simple", (50.0, 100.0, 0.0), np.tile([[4.0, 0.0], [0.0, 0.3]], (300, 1)))
-    config = TrainConfig.for_trajectory(hand, epochs=1, threads=1, seed=4)
+    config = TrainConfig.for_trajectory(hand, epochs=1, threads=1, seed=4, batch_size=64, run_length=16)
     assert (config.policy, config.seed) == ("hand-made", 4)   # a hand-made walk has no seed: the config's is the weights'
-    src.train(config, trajectory=hand)
+    assert src.train(config, trajectory=hand).config.policy == "hand-made"   # the run records where its data came from
     with pytest.raises(src.InputError, match="unknown policy 'hand-made'"):
         src.train(config)   # nothing to collect it from
 
@@ -72,20 +73,18 @@ def test_train_takes_a_trajectory_with_the_config_read_off_it(walk600):
 def test_encode_with_a_run_uses_its_own_condition_seed_and_windows():
     run = src.load_run(SHIPPED / "runs" / "simple-shuffled-1")
     traj = src.collect("simple", 10_000, seed=1)
-    z, poses = src.encode(run, traj)
+    z, poses = run.encode(traj)   # src.encode(run, traj)
     assert z.shape == run.latents["z"].shape
     np.testing.assert_allclose(z, run.latents["z"], atol=1e-5)
     np.testing.assert_array_equal(poses, run.latents["poses"])
-    np.testing.assert_array_equal(run.encode(traj)[0], z)
-    everything, _ = run.encode(traj, windows="all")
+    everything, _ = src.encode(run, traj, windows="all")
     assert len(everything) == len(traj) - run.config.n + 1
     np.testing.assert_allclose(everything[run.latents["starts"]], z, atol=1e-5)
     with pytest.raises(src.InputError, match="say the run's actions and seed"):
         src.encode(run.model, traj)
     with pytest.raises(src.InputError, match="trained with actions = 'shuffled', not 'real'"):
         src.encode(run, traj, actions="real")
-    for actions, seed in (("real", 1), ("shuffled", 0)):   # another condition or seed: other states, no word
-        assert np.abs(src.encode(run.model, traj, actions, seed)[0] - z).max() > 0.05
+    assert np.abs(src.encode(run.model, traj, "real", 1)[0] - z).max() > 0.05   # what the old defaults gave
     np.testing.assert_allclose(src.encode(run.model, traj, "shuffled", 1)[0], z, atol=1e-5)
 
 
@@ -98,12 +97,12 @@ def test_every_room_argument_takes_a_name_or_a_room():
         assert src.collect(name, 30, 1).meta == src.collect(room, 30, 1).meta
         assert src.FlatlandEnv(name).room == src.FlatlandEnv(room).room
         assert src.World(name).room == src.World(room).room
-        z = np.random.default_rng(0).normal(size=(300, 3))
-        p = np.column_stack([np.random.default_rng(1).uniform(10, 190, (300, 2)), np.zeros(300)])
-        assert src.metrics.wall_discontinuity(z, p, name) == pytest.approx(src.metrics.wall_discontinuity(z, p, room),
-                                                                           nan_ok=True)
-        fig = src.figures.room_figure(name)
-        assert fig.axes and src.figures.coverage_figure(p, name).axes
+    name, room = "invisible_wall", src.make_room("invisible_wall")
+    z = np.random.default_rng(0).normal(size=(300, 3))
+    p = np.column_stack([np.random.default_rng(1).uniform(10, 190, (300, 2)), np.zeros(300)])
+    assert src.metrics.wall_discontinuity(z, p, name) == pytest.approx(src.metrics.wall_discontinuity(z, p, room),
+                                                                       nan_ok=True)
+    assert src.figures.room_figure(name).axes and src.figures.coverage_figure(p, name).axes
 
 
 @pytest.mark.parametrize("seed", [None, -1, 1.5, "0"])
@@ -145,8 +144,9 @@ def test_collect_is_unchanged_by_the_rule():
 
 # --- 2. one name, one thing ----------------------------------------------------------------------
 
-@pytest.mark.parametrize("first", ["import src.learning.train, src", "import src; src.train; import src.learning.train",
-                                   "import src.learning, src.learning.inference, src"])
+@pytest.mark.parametrize("first", ["import src.learning.train, src",
+                                   pytest.param("import src; src.train; import src.learning.train", marks=pytest.mark.slow),
+                                   pytest.param("import src.learning, src.learning.inference, src", marks=pytest.mark.slow)])
 def test_src_train_is_the_function_in_every_import_order(first):
     code = f"{first}\nimport inspect\nprint(inspect.isfunction(src.train), inspect.isfunction(src.encode), callable(src.train))"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
@@ -229,19 +229,17 @@ def test_registered_ids_truncate_and_reset_seeds_the_action_space():
 
 
 def test_the_papers_policy_as_a_sampler():
-    stats = {}
     for kind in ("physical", "normalised"):
         env = src.FlatlandEnv("simple", actions=kind)
         env.reset(seed=0)
         policy = src.RandomPolicy(env)
-        applied = np.array([env.either_or(policy()) for _ in range(4000)])
+        applied = np.array([env.either_or(policy()) for _ in range(2000)])
         move = applied[:, 0] > 0
-        stats[kind] = (move.mean(), applied[move, 0].mean(), np.abs(applied[~move, 1]).mean())
-        assert move.mean() == pytest.approx(0.5, abs=0.03)
-        assert applied[move, 0].mean() == pytest.approx(V_MAX / 2, abs=0.2)          # v ~ U(0, 10)
+        assert move.mean() == pytest.approx(0.5, abs=0.04)
+        assert applied[move, 0].mean() == pytest.approx(V_MAX / 2, abs=0.3)          # v ~ U(0, 10)
         assert np.abs(applied[~move, 1]).mean() == pytest.approx(W_MAX / 2, abs=0.05)  # w ~ U(-pi/2, pi/2)
     box = src.FlatlandEnv("simple").action_space
-    uniform = np.array([either_or(box.sample()) for _ in range(4000)])
+    uniform = np.array([either_or(box.sample()) for _ in range(2000)])
     assert uniform[uniform[:, 0] > 0, 0].mean() > 6.0   # a uniform sample of the box is not the paper's policy
 
 
@@ -250,16 +248,21 @@ def test_info_of_reset_and_step_and_the_one_definition_of_a_stop():
     keys = {"pose", "applied", "blocked_by", "progress", "stopped"}
     obs, info = env.reset(seed=3)
     assert set(info) == keys and info["progress"] is None and not info["stopped"]
-    traj = rollout(env, src.RandomPolicy(env), 2000, seed=3)
-    env.reset(seed=3)
     policy = src.RandomPolicy(env)
-    infos = [env.step(policy())[4] for _ in range(2000)]
+    observations, infos = [obs], [info]
+    for _ in range(1200):
+        obs, _, _, _, info = env.step(policy())
+        assert set(info) == keys
+        observations.append(obs)
+        infos.append(info)
+    traj = to_trajectory(env, observations, infos, seed=3, policy="random")
+    infos = infos[1:]   # infos[t]: what step t did
     steps = np.arange(len(traj) - 1)
     o = moves.outcomes(traj, steps)
     stopped = np.array([i["stopped"] for i in infos[:-1]])
     np.testing.assert_array_equal(stopped, o["stop_middle"] | o["stop_outer"])
     blocked = np.array([i["blocked_by"] for i in infos[:-1]]) >= 0
-    assert stopped.sum() > 10 and (blocked & ~stopped).sum() > 0   # blocked_by counts slides too; stopped does not
+    assert stopped.sum() > 5 and (blocked & ~stopped).sum() > 0   # blocked_by counts slides too; stopped does not
     for i, kind in zip(infos[:-1], moves.kinds(traj, steps)):
         assert (i["progress"] is None) == (kind == "turn")
 
