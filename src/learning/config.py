@@ -32,13 +32,15 @@ PANORAMIC = 360.0
 class TrainConfig:
     """Everything that defines the result of one training run (``src.train``). The fields of
     the walk (room, steps, seed, policy, fog, fov) say which trajectory it learns from:
-    :meth:`for_trajectory` reads them off a given one; :meth:`quick` is a short run."""
+    :meth:`for_trajectory` reads them off a given one (whose policy may then be another than
+    ``random`` or ``runs``: ``hand-made`` for :func:`src.walk`, ``rollout:...`` for
+    :func:`src.rollout`); :meth:`quick` is a short run."""
 
     room: str = arg("simple", "room the data is collected in", choices=ROOM_NAMES)
     actions: str = arg("real", "action condition: real, zero (no actions) or shuffled", choices=CONDITIONS)
     seed: int = arg(0, "one seed for the data, the initial weights, the batch order and the shuffle")
     steps: int = arg(10_000, "length of the random trajectory (paper: 10,000)")
-    policy: str = arg("random", "random (the paper's) or runs (persistent forward runs); a given trajectory names its own (hand-made, rollout:random, ...: see TrainConfig.for_trajectory)", choices=POLICIES)
+    policy: str = arg("random", "random (the paper's) or runs (persistent forward runs)", choices=POLICIES)
     fog: float | None = arg(None, "distance shading of the camera, range in px, or none (paper: none)")
     fov: float = arg(90.0, "the camera's field of view in degrees (paper: 90; 360 is panoramic, so that one image fixes the position)")
     n: int = arg(WINDOW, "window length: n - 1 inputs and a target (paper: 15)")
