@@ -117,12 +117,12 @@ class TrainConfig:
 
         What to expect (measured on the 2-core development machine, 2 threads): the
         validation loss ends below copying o_{n-1} (``history["reference"]["copy_last"]``) in
-        every room, by far in ``simple`` and ``invisible_wall`` (about 0.08 against 0.15 after
-        12 epochs already), barely in ``wall``, whose copy is hard to beat (its colours are low
-        in contrast): 0.061 and 0.062 against 0.065 and 0.067 after 20 epochs (seeds 0, 1).
-        Fewer epochs are worse than copying there (12 epochs, seed 0: 0.069 against 0.065). The paper's 40 epochs reach 0.044-0.060 in ``wall`` (the
-        shipped runs). An epoch takes 0.4-1 s on an idle 2-core laptop, so a quick run takes
-        about 10-20 s (a minute on a busy one).
+        every room, by far in ``simple`` and ``invisible_wall`` (0.08-0.09 against 0.15 after
+        12 epochs already, seed 0), barely in ``wall``, whose copy is hard to beat (its colours
+        are low in contrast): 0.061 and 0.062 against 0.065 and 0.067 after 20 epochs (seeds 0
+        and 1). Fewer epochs are worse than copying there (12 epochs, seed 0: 0.069 against
+        0.065); the paper's 40 epochs reach 0.044-0.060 in ``wall`` (the shipped runs). An
+        epoch takes 0.4-1 s on an idle 2-core laptop, so a quick run takes about 10-20 s.
         """
         return cls(**{"epochs": QUICK_EPOCHS, **changes})
 
