@@ -8,14 +8,14 @@ The face (each name's own ``help`` says more; the README's "In a course" runs th
     traj = src.collect(room, steps=10_000, seed=0) # the paper's random walk: a src.Trajectory
     traj = src.walk(room, start, actions)          # a walk through given (v, w) actions
     env = gymnasium.make("Flatland-wall-normalised-v0")   # actions in [-1, 1]^2 (src.FlatlandEnv)
-    traj = src.rollout(env, src.RandomPolicy(env), steps=2_000, seed=0)   # an episode as a walk
+    traj = src.episode(env, src.RandomPolicy(env), steps=2_000, seed=0)   # an episode as a walk
     run = src.train(src.TrainConfig.quick(room="wall"))   # a src.Run: model, history, latents
     z, poses = src.encode(run, traj)               # the run's states on a walk
     src.metrics.all_metrics(z, poses, room)        # the measures of the book
     table = src.results_table("summary")           # a shipped result, as a pandas DataFrame
 
 Names: make_room, Room, Wall, ROOM_NAMES, render, cast, World, Trajectory, collect, walk,
-FlatlandEnv, RandomPolicy, rollout, ENV_IDS, InputError, ModelConfig, PredictiveModel,
+FlatlandEnv, RandomPolicy, episode, ENV_IDS, InputError, ModelConfig, PredictiveModel,
 TrainConfig, RunOptions, Run, load_run, train, encode, predict, results_table; the module
 metrics. The sub-packages are the layers, bottom to top: world, learning, measures, figures
 (the book's pictures, ``src.figures.strip_figure``, ...), experiments.
@@ -36,7 +36,7 @@ _NAMES = {
     "render": "world.camera", "cast": "world.camera",
     "World": "world.physics",
     "Trajectory": "world.trajectory", "collect": "world.trajectory", "walk": "world.trajectory",
-    "FlatlandEnv": "world.env", "RandomPolicy": "world.policy", "rollout": "world.rollout",
+    "FlatlandEnv": "world.env", "RandomPolicy": "world.policy", "episode": "world.episode",
     "InputError": "errors",
     "ModelConfig": "learning.model", "PredictiveModel": "learning.model",
     "TrainConfig": "learning.config", "RunOptions": "learning.config",

@@ -20,12 +20,12 @@ def forward_then_turn(obs, state={"t": 0}):
     return np.array([-1.0, 0.6] if state["t"] % 5 == 0 else [1.0, 0.0], dtype=np.float32)
 
 
-hand = src.rollout(env, forward_then_turn, steps=400, seed=0)
+hand = src.episode(env, forward_then_turn, steps=400, seed=0)
 stops = moves.kinds(hand, np.arange(len(hand) - 1))
 print(hand)
 print("what the moves did:", {k: int((stops == k).sum()) for k in moves.KINDS})
 
-walk = src.rollout(env, src.RandomPolicy(env), steps=900, seed=1)   # the paper's policy
+walk = src.episode(env, src.RandomPolicy(env), steps=900, seed=1)   # the paper's policy
 config = src.TrainConfig.for_trajectory(walk, epochs=2, threads=1)
 run = src.train(config, trajectory=walk)
 print(run)

@@ -24,7 +24,7 @@ from src.learning.config import RunOptions, TrainArgs, TrainConfig
 from src.learning.runs import HISTORY, LATENTS
 from src.world import moves
 from src.world.actions import V_MAX, W_MAX, either_or, from_normalised
-from src.world.rollout import rollout, to_trajectory
+from src.world.episode import episode, to_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "results"
@@ -66,7 +66,7 @@ def test_train_takes_a_trajectory_with_the_config_read_off_it(walk600):
     config = TrainConfig.for_trajectory(hand, epochs=1, threads=1, seed=4, batch_size=64, run_length=16)
     assert (config.policy, config.seed) == ("hand-made", 4)   # a hand-made walk has no seed: the config's is the weights'
     assert src.train(config, trajectory=hand).config.policy == "hand-made"   # the run records where its data came from
-    with pytest.raises(src.InputError, match="unknown policy 'hand-made'"):
+    with pytest.raises(src.InputError, match="names a walk that only its trajectory holds"):
         src.train(config)   # nothing to collect it from
 
 
@@ -267,23 +267,23 @@ def test_info_of_reset_and_step_and_the_one_definition_of_a_stop():
         assert (i["progress"] is None) == (kind == "turn")
 
 
-def test_a_rollout_is_a_trajectory_for_train_encode_and_moves():
+def test_an_episode_is_a_trajectory_for_train_encode_and_moves():
     env = gymnasium.make("Flatland-wall-normalised-v0")
-    traj = rollout(env, src.RandomPolicy(env), 600, seed=5)
-    assert len(traj) == 600 and traj.meta["policy"] == "rollout:random" and traj.meta["seed"] == 5
+    traj = episode(env, src.RandomPolicy(env), 600, seed=5)
+    assert len(traj) == 600 and traj.meta["policy"] == "env:random" and traj.meta["seed"] == 5
     assert np.all((traj.actions == 0).any(axis=1)) and traj.actions[:, 0].max() <= V_MAX
-    again = rollout(env, src.RandomPolicy(env), 600, seed=5)
+    again = src.episode(env, src.RandomPolicy(env), 600, seed=5)
     np.testing.assert_array_equal(traj.observations, again.observations)
     replay = src.walk("wall", traj.poses[0], traj.actions)   # the same physics as walk
     np.testing.assert_allclose(replay.poses, traj.poses, atol=1e-3)
     np.testing.assert_array_equal(replay.observations[:50], traj.observations[:50])
     run = src.train(TrainConfig.for_trajectory(traj, epochs=1, threads=1, batch_size=64, run_length=16), trajectory=traj)
-    assert run.config.policy == "rollout:random"
+    assert run.config.policy == "env:random"
     z, poses = src.encode(run, traj)
     assert z.shape == (len(run.latents["z"]), 3)
     assert set(moves.kinds(traj, np.arange(599))) <= set(moves.KINDS)
     with pytest.raises(src.InputError, match="episode ended after 3 of 5"):
-        rollout(gymnasium.make("Flatland-wall-v0", max_episode_steps=3), lambda obs: np.array([5.0, 0.0], np.float32), 5)
+        episode(gymnasium.make("Flatland-wall-v0", max_episode_steps=3), lambda obs: np.array([5.0, 0.0], np.float32), 5)
     with pytest.raises(src.InputError, match="K \\+ 1"):
         to_trajectory(env, [np.zeros((3, 256))], [{}])
 

@@ -25,7 +25,7 @@ def test_there_is_a_course_snippet(name):
     assert len(_snippets(ROOT / name)) == 1
 
 
-COURSE_HELPERS = ("-normalised-v0", "src.RandomPolicy(env)", "src.rollout(", "TrainConfig.quick(",
+COURSE_HELPERS = ("-normalised-v0", "src.RandomPolicy(env)", "src.episode(", "TrainConfig.quick(",
                   "TrainConfig.for_trajectory(", "src.encode(run,", "src.figures.strip_figure(", "src.results_table(")
 """What the README's "In a course" block shows a student, beyond the paper's pipeline."""
 

@@ -9,6 +9,15 @@ validation alike. Each batch is made of runs of consecutive windows, and each of
 is encoded once (``src.learning.step``). Runs are shuffled every epoch; the frames inside a run stay
 in order.
 
+Options of issue 17 (each off by default, so a run without them is what it was): the warp
+decoder (``decoder="warp"``, :mod:`src.learning.model`), sticky or textured walls (the body,
+:mod:`src.world.physics`, :mod:`src.world.texture`), curious policies (:mod:`src.learning.explore`)
+and open-loop prediction (``rollout = k > 1``: training windows of n + k - 1 frames, one loss
+per predicted image, :mod:`src.learning.rollout`, each weighted as the one-step window that ends
+in the same image, so that ``weighting="moves"`` still weighs the images after a forward move
+10x; the validation loss that picks the best epoch stays the one-step prediction's, and
+``history["val_rollout"]`` holds the k-step one).
+
 Seeding. One seed sets the data (``collect(room, steps, seed)``), the weights
 (``torch.manual_seed``), the order of the runs and the ``shuffled`` permutation. The same
 seed and thread count on the CPU give identical losses.
@@ -25,11 +34,13 @@ import torch
 from ..errors import InputError
 from ..world.moves import outcomes
 from ..world.physics import RADIUS
-from ..world.rooms import Room, as_room
+from ..world.rooms import Room, as_room, stripe_width
 from ..world.trajectory import Trajectory, collect
-from .config import RunOptions, TrainArgs, TrainConfig
+from .config import RunOptions, TrainArgs, TrainConfig, given_walk
 from .data import extra_inputs, window_starts
+from .explore import FORMS, explore
 from .model import PredictiveModel
+from .rollout import evaluate_rollout, rollout_loss
 from .runs import Run, check_out, save_run
 from .step import evaluate, make_batches, reference_losses, tensors, window_loss
 
@@ -69,10 +80,22 @@ def lr_factor(config: TrainConfig, epoch: int) -> float:
 
 
 def collect_for(config: TrainConfig, room: Room | None = None) -> Trajectory:
-    """The trajectory ``config`` trains on: its room, steps, seed, policy, fog and camera.
+    """The trajectory ``config`` trains on: its room, steps, seed, policy, fog, camera and body
+    (sticky walls, the walls' texture). A curious policy (:data:`src.learning.explore.FORMS`)
+    walks in rounds with its own models, of ``config``'s architecture without extra inputs,
+    its windows weighted as ``weighting="moves"`` does when the config does.
     ``room``: the config's room already built (``as_room(config.room)``), so it is built once."""
-    return collect(config.room if room is None else room, config.steps, config.seed, config.policy, config.fog,
-                   fov=config.fov_rad)
+    room = config.room if room is None else room
+    if given_walk(config.policy):
+        raise InputError(f"policy {config.policy!r} names a walk that only its trajectory holds: give it, "
+                         "src.train(config, trajectory=traj)")
+    if config.policy in FORMS:
+        return explore(room, config.steps, config.seed, config.policy, fog=config.fog, fov=config.fov_rad,
+                       sticky=config.sticky, texture=config.texture, model_config=config.model_config(),
+                       threads=config.threads, n=config.n,
+                       move_weight=MOVE_WEIGHT if config.weighting in ("moves", "moves-bumps") else 1.0)
+    return collect(room, config.steps, config.seed, config.policy, config.fog, fov=config.fov_rad,
+                   sticky=config.sticky, texture=config.texture)
 
 
 def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu", room: Room | None = None):
@@ -86,7 +109,7 @@ def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu", room: Room |
 def check_matching(config: TrainConfig, traj: Trajectory, source: str = "the trajectory") -> Trajectory:
     """Return ``traj`` if it is the walk ``config`` describes, else refuse in one line: its room,
     its length (``steps``), its seed (where it records one: a hand-made walk has none), its policy,
-    fog, field of view and body radius must be the config's. :meth:`TrainConfig.for_trajectory`
+    fog, field of view and body (radius, sticky walls, texture) must be the config's. :meth:`TrainConfig.for_trajectory`
     builds the config that matches a trajectory."""
     m = traj.meta
     have = dict(room=m.get("room"), steps=len(traj), policy=m.get("policy"), fog=m.get("fog"))
@@ -98,6 +121,9 @@ def check_matching(config: TrainConfig, traj: Trajectory, source: str = "the tra
         bad.append(f"fov {m.get('fov')!r} rad (expected {config.fov_rad!r})")
     if not math.isclose(m.get("radius", RADIUS), RADIUS):
         bad.append(f"radius {m.get('radius')!r} (expected {RADIUS!r})")
+    body = dict(sticky=(bool(m.get("sticky", False)), config.sticky),
+                texture=(float(m.get("texture", 0.0)), stripe_width(config.texture)))
+    bad += [f"{k} {got!r} (expected {want!r})" for k, (got, want) in body.items() if got != want]
     if bad:
         hint = "" if source != "the trajectory" else "; TrainConfig.for_trajectory(traj) builds the config that matches"
         raise InputError(f"{source} does not match the run: " + ", ".join(bad) + hint)
@@ -157,8 +183,9 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         check_matching(config, trajectory)
     room = as_room(config.room)   # the one conversion of the room's name: every step below gets the Room
     traj = trajectory if trajectory is not None else collect_for(config, room)
-    n = config.n
-    train_starts, val_starts = window_starts(len(traj), n)
+    n, k = config.n, config.rollout
+    one_step_starts, val_starts = window_starts(len(traj), n)   # validation: the one-step prediction
+    train_starts = one_step_starts if k == 1 else window_starts(len(traj), n + k - 1)[0]   # windows of n + k - 1 frames
     obs, act = inputs_for(config, traj, device, room)
 
     torch.manual_seed(config.seed)
@@ -167,19 +194,22 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda e: lr_factor(config, e))
     rng = np.random.default_rng(np.random.SeedSequence([config.seed, 1]))
     history = {"train": [], "val": [], "lr": [], "epoch_seconds": [],
-               "reference": reference_losses(traj.observations, train_starts, val_starts, n)}
+               "reference": reference_losses(traj.observations, one_step_starts, val_starts, n)}
+    if k > 1:
+        history["val_rollout"] = []   # the k-step open-loop validation loss per epoch
+        roll_val = window_starts(len(traj), n + k - 1)[1]
     best, best_state, best_epoch = math.inf, None, 0
     mark, last_better = math.inf, 0   # early stopping: the loss an epoch must beat, and when it last did
     if config.weighting == "change" or config.change_head > 0:  # label-free: what the agent saw
         change = ((obs[1:] - obs[:-1]) ** 2).mean(dim=(1, 2))  # (T - 1,): |o_t+1 - o_t|^2 / 768
     weight = None  # a fixed loss weight per window start (bumps, moves, change), computed once
     if config.weighting in ("bumps", "moves", "moves-bumps"):
-        w = np.ones(int(train_starts.max()) + 1, dtype=np.float64)   # indexed by window start
+        w = np.ones(int(one_step_starts.max()) + 1, dtype=np.float64)   # indexed by window start
         if config.weighting in ("moves", "moves-bumps"):  # label-free: the agent's own last command
             w *= np.where(traj.actions[np.arange(len(w)) + n - 2, 0] > 0, MOVE_WEIGHT, 1.0)
         if config.weighting in ("bumps", "moves-bumps"):  # privileged: the simulator's stop labels
             bump = np.zeros(len(w), dtype=np.float32)
-            bump[train_starts] = bump_windows(traj, room, train_starts, n)
+            bump[one_step_starts] = bump_windows(traj, room, one_step_starts, n)
             history["bump_windows"] = int(bump.sum())
             w *= 1.0 + (BUMP_WEIGHT - 1.0) * bump
         weight = torch.as_tensor(w.astype(np.float32 if config.weighting == "bumps" else np.float64), device=device)
@@ -194,12 +224,17 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         t0 = time.perf_counter()
         total, count = 0.0, 0
         for starts in make_batches(train_starts, config.run_length, config.batch_size, rng):
-            per, z, _ = window_loss(model, obs, act, starts, n, config.target, reduce=False)
+            if k == 1:
+                per, z, _ = window_loss(model, obs, act, starts, n, config.target, reduce=False)
+                at = torch.as_tensor(starts, device=device)   # (W,): where each loss's weight is
+            else:   # open loop: one loss per predicted image (W, k), each weighted as the window ending there
+                per, z, _ = rollout_loss(model, obs, act, starts, n, k, reduce=False, per_step=True)
+                at = torch.as_tensor(starts[:, None] + np.arange(k), device=device)   # (W, k)
             if config.weighting == "surprise":
                 w = per.detach()
                 loss = (w / w.mean() * per).mean()
             elif weight is not None:
-                w = weight[torch.as_tensor(starts, device=per.device)]
+                w = weight[at]
                 loss = (w * per).sum() / w.sum()
             else:
                 loss = per.mean()
@@ -210,11 +245,13 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
-            total += per.detach().sum().item()
+            total += per.detach().sum().item() / k   # a window's loss: the mean over its k images
             count += len(starts)
         history["lr"].append(opt.param_groups[0]["lr"])
         sched.step()
         val, _, _, _ = evaluate(model, obs, act, val_starts, n, config.target)
+        if k > 1:
+            history["val_rollout"].append(evaluate_rollout(model, obs, act, roll_val, n, k)[0])
         history["train"].append(total / count)
         history["val"].append(val)
         history["epoch_seconds"].append(time.perf_counter() - t0)

@@ -42,7 +42,7 @@ class FlatlandEnv(gym.Env):
       repeat); ``reset(options={"pose": (x, y, theta)})`` places the agent;
     - ``render_mode="rgb_array"``: a top-down picture, uint8 (H, W, 3).
 
-    :func:`src.world.rollout.rollout` turns an episode into a :class:`~src.world.trajectory.Trajectory`.
+    :func:`src.world.episode.episode` turns an episode into a :class:`~src.world.trajectory.Trajectory`.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}

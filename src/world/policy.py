@@ -52,7 +52,7 @@ class RandomPolicy:
     the normalised pair of :func:`~src.world.actions.to_normalised`). It ignores the observation.
 
     It draws from the environment's ``action_space`` generator, which ``env.reset(seed=...)``
-    seeds, so a rollout is fixed by the reset seed. (``action_space.sample()`` is uniform over
+    seeds, so an episode is fixed by the reset seed. (``action_space.sample()`` is uniform over
     the box, not this policy: it moves half the time too, but with larger steps and turns.)
     The same policy as ``random_actions(..., "random")`` draw for draw it is not: that one
     draws all of a walk's coins, then speeds, then turns at once.

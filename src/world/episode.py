@@ -27,7 +27,7 @@ def to_trajectory(env, observations, infos, seed: int | None = None, policy: str
     from ``env.reset`` first, then one pair per ``env.step``.
 
     ``meta`` records the room, ``seed`` (the reset seed, or None), ``steps``,
-    ``policy = "rollout:" + policy`` (so that no run mistakes it for a ``collect`` walk) and the
+    ``policy = "env:" + policy`` (so that no run mistakes it for a ``collect`` walk) and the
     world's settings, as :func:`~src.world.trajectory.collect` does."""
     base = env.unwrapped
     if len(observations) != len(infos) or len(infos) < 2:
@@ -41,12 +41,12 @@ def to_trajectory(env, observations, infos, seed: int | None = None, policy: str
     actions = np.stack([np.asarray(i["applied"], dtype=np.float32) for i in infos[1:]])   # (K, 2)
     blocked = np.array([int(i["blocked_by"]) for i in infos[1:]], dtype=np.int16)   # (K,)
     meta = dict(room=base.room.name, seed=None if seed is None else int(seed), steps=len(obs),
-                policy=f"rollout:{policy}", actions=("normalised" if base.normalised else "physical"))
-    meta.update(world_settings(base.radius, base.fog, base.fov))
+                policy=f"env:{policy}", actions=("normalised" if base.normalised else "physical"))
+    meta.update(world_settings(base.radius, base.fog, base.fov, False, base.room.texture))
     return Trajectory(obs, actions, poses, blocked, meta)
 
 
-def rollout(env, policy, steps: int, seed: int | None = None, options: dict | None = None) -> Trajectory:
+def episode(env, policy, steps: int, seed: int | None = None, options: dict | None = None) -> Trajectory:
     """Reset ``env`` (with ``seed`` and ``options``), step it ``steps`` times with the action
     ``policy(observation)``, and return the episode as a :class:`~src.world.trajectory.Trajectory`
     of ``steps`` steps (:func:`to_trajectory`). ``policy`` may be
@@ -68,4 +68,4 @@ def rollout(env, policy, steps: int, seed: int | None = None, options: dict | No
     return to_trajectory(env, observations, infos, seed, policy_name(policy))
 
 
-__all__ = ["rollout", "to_trajectory", "policy_name"]
+__all__ = ["episode", "to_trajectory", "policy_name"]
