@@ -43,8 +43,8 @@ def test_a_rollout_of_one_step_is_the_one_step_loss(walk, kw):
     assert torch.equal(one, roll) and torch.equal(z1, z) and torch.equal(p1, p[:, 0])
     many = predict_rollout(m, walk, s, 5)
     assert many.shape == (len(s), 5, 3, 256)
-    np.testing.assert_array_equal(many[:, 0], predict(m, walk, s))
-    np.testing.assert_array_equal(predict_rollout(m, walk, s, 5, twin=(0,))[:, 0], predict(m, walk, s, twin=(0,)))
+    np.testing.assert_array_equal(many[:, 0], predict(m, walk, s, "real", 0))
+    np.testing.assert_array_equal(predict_rollout(m, walk, s, 5, twin=(0,))[:, 0], predict(m, walk, s, "real", 0, twin=(0,)))
 
 
 def test_the_rollout_reads_no_frame_after_the_inputs_and_every_action(walk):

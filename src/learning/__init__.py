@@ -5,6 +5,6 @@ extra inputs), ``model`` (:class:`PredictiveModel` and its :class:`ModelConfig`)
 (:class:`TrainConfig`, what defines a run; :class:`RunOptions`, how it is written), ``step``
 (the shared-frame training step and its evaluation), ``rollout`` (open-loop prediction of k
 steps), ``explore`` (curious exploration: walks chosen from the agent's own predictions),
-``runs`` (run folders), ``inference`` (``encode``, ``predict``), ``train``. Built on
-:mod:`src.world` only.
+``inference`` (``encode``, ``predict``), ``runs`` (run folders, :class:`Run`), ``train``.
+Built on :mod:`src.world` only.
 """

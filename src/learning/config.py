@@ -11,7 +11,7 @@ import math
 from dataclasses import asdict, dataclass, fields
 
 from ..errors import InputError
-from ..options import arg
+from ..options import arg, documented
 from ..world.policy import POLICIES
 from ..world.rooms import ROOM_NAMES, stripe_width
 from .data import CONDITIONS, EXTRA_INPUTS, WINDOW, window_starts
@@ -22,13 +22,31 @@ WEIGHTINGS = ("uniform", "surprise", "bumps", "change", "moves", "moves-bumps")
 """Per-window loss weights (``src.learning.train``): ``surprise``, ``change`` and ``moves`` are
 label-free (they read the images and the agent's own commands); ``bumps`` and ``moves-bumps``
 (both weights at once) are privileged positive controls."""
+GIVEN_WALKS = ("hand-made",)
+"""Policies of walks that only a given trajectory holds, besides ``env:<policy>`` (an episode of
+the Gymnasium environment, :func:`src.episode`): ``hand-made`` is :func:`src.walk`'s. A config
+with one of them trains on that trajectory only (``TrainConfig.for_trajectory``)."""
+
+
+def given_walk(policy) -> bool:
+    """Is ``policy`` the label of a walk that only a given trajectory holds (:data:`GIVEN_WALKS`)?"""
+    return isinstance(policy, str) and (policy in GIVEN_WALKS or policy.startswith("env:"))
+
+
+QUICK_EPOCHS = 20
+"""Epochs of :meth:`TrainConfig.quick` (the paper's run has 40)."""
 PANORAMIC = 360.0
 """A field of view of 360 degrees: one image fixes the position."""
 
 
+@documented
 @dataclass
 class TrainConfig:
-    """Everything that defines the result of one training run."""
+    """Everything that defines the result of one training run (``src.train``). The fields of
+    the walk (room, steps, seed, policy, fog, fov) say which trajectory it learns from:
+    :meth:`for_trajectory` reads them off a given one (whose policy may then be another than
+    ``random`` or ``runs``: ``hand-made`` for :func:`src.walk`, ``env:...`` for
+    :func:`src.episode`); :meth:`quick` is a short run."""
 
     room: str = arg("simple", "room the data is collected in", choices=ROOM_NAMES)
     actions: str = arg("real", "action condition: real, zero (no actions) or shuffled", choices=CONDITIONS)
@@ -105,7 +123,7 @@ class TrainConfig:
             raise InputError("head and change_head must be >= 0")
         if self.skip and self.target != "next":
             raise InputError("skip predicts the change added to o_{n-1}: use it with target 'next'")
-        if self.decoder not in DECODERS or self.policy not in POLICIES + FORMS:
+        if self.decoder not in DECODERS or not (self.policy in POLICIES + FORMS or given_walk(self.policy)):
             raise InputError(f"decoder must be one of {DECODERS} and policy one of {POLICIES + FORMS}")
         if self.decoder == "warp" and (self.skip or self.target != "next"):
             raise InputError("the warp decoder predicts o_n from o_{n-1} itself: use it with target 'next' and no skip")
@@ -125,14 +143,46 @@ class TrainConfig:
         known = {f.name for f in fields(cls)}
         return cls(**{k: v for k, v in d.items() if k in known})
 
+    @classmethod
+    def quick(cls, **changes) -> "TrainConfig":
+        """A short run for a lab: the paper's settings (10,000 steps, 3-d state) with
+        :data:`QUICK_EPOCHS` epochs instead of 40, then ``changes`` (any field).
 
+        What to expect (measured on the 2-core development machine, 2 threads): the
+        validation loss ends below copying o_{n-1} (``history["reference"]["copy_last"]``) in
+        every room, by far in ``simple`` and ``invisible_wall`` (0.08-0.09 against 0.15 after
+        12 epochs already, seed 0), barely in ``wall``, whose copy is hard to beat (its colours
+        are low in contrast): 0.061 and 0.062 against 0.065 and 0.067 after 20 epochs (seeds 0
+        and 1). Fewer epochs are worse than copying there (12 epochs, seed 0: 0.069 against
+        0.065); the paper's 40 epochs reach 0.044-0.060 in ``wall`` (the shipped runs). An
+        epoch takes 0.4-1 s on an idle 2-core laptop, so a quick run takes about 10-20 s.
+        """
+        return cls(**{"epochs": QUICK_EPOCHS, **changes})
+
+    @classmethod
+    def for_trajectory(cls, trajectory, **changes) -> "TrainConfig":
+        """The config of a run on ``trajectory``: its room, steps, seed (if it records one),
+        policy, fog, field of view and body (sticky, texture) read from ``trajectory.meta``,
+        then ``changes`` (any other field, e.g. ``epochs=5``). ``src.train(config,
+        trajectory=trajectory)`` accepts it, and the run records where its data came from (a
+        hand-made walk's policy is ``hand-made``, an environment episode's ``env:...``)."""
+        m = trajectory.meta
+        walk = dict(room=m.get("room"), steps=len(trajectory), policy=m.get("policy"), fog=m.get("fog"),
+                    fov=math.degrees(m.get("fov", math.radians(90.0))), sticky=bool(m.get("sticky", False)),
+                    texture=float(m.get("texture", 0.0)))
+        if m.get("seed") is not None:
+            walk["seed"] = int(m["seed"])
+        return cls(**{**walk, **changes})
+
+
+@documented
 @dataclass
 class RunOptions:
     """How a run is written and shown; none of it changes the result."""
 
     device: str = arg("auto", "auto, cpu or cuda", choices=("auto", "cpu", "cuda"))
     data: str = arg("", "train on this trajectory file (from `collect`) instead of collecting; it must match room, steps, seed, policy, fog, camera and body (sticky, texture)")
-    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none")
+    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none (in Python); a folder that holds another run is refused unless --overwrite")
     overwrite: bool = arg(False, "replace an output folder that holds another run")
     progress: bool = arg(False, "show a progress bar")
 
@@ -142,6 +192,7 @@ class TrainArgs(RunOptions, TrainConfig):
     """Train one predictive model and save its run folder."""
 
     progress: bool = arg(True, "show a progress bar")
+    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: runs/<room>-<actions>-<seed>; a folder that holds another run (other settings) is refused: give another --out, or --overwrite to replace it")
 
     def config(self) -> TrainConfig:
         return TrainConfig(**{f.name: getattr(self, f.name) for f in fields(TrainConfig)})
@@ -150,4 +201,4 @@ class TrainArgs(RunOptions, TrainConfig):
         return RunOptions(**{f.name: getattr(self, f.name) for f in fields(RunOptions)})
 
 
-__all__ = ["TrainConfig", "RunOptions", "TrainArgs", "WEIGHTINGS", "PANORAMIC", "asdict"]
+__all__ = ["TrainConfig", "RunOptions", "TrainArgs", "GIVEN_WALKS", "given_walk", "WEIGHTINGS", "PANORAMIC", "QUICK_EPOCHS", "asdict"]

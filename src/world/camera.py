@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from .rooms import Room, with_texture
+from .rooms import Room, as_room, with_texture
 from .texture import paint
 
 FOV = np.pi / 2
@@ -51,12 +51,13 @@ def ray_angles(theta: np.ndarray, fov: float = FOV, resolution: int = RESOLUTION
     return np.asarray(theta, dtype=np.float64)[:, None] + offsets[None, :]
 
 
-def cast(room: Room, poses, fov: float = FOV, resolution: int = RESOLUTION, visible_only: bool = True):
-    """Cast every ray of every pose.
+def cast(room: Room | str, poses, fov: float = FOV, resolution: int = RESOLUTION, visible_only: bool = True):
+    """Cast every ray of every pose in ``room`` (a :class:`~src.world.rooms.Room` or a room's name).
 
     Returns ``(dist, wall)``: float64 (N, R) distance to the first hit and int (N, R) index
     of the wall hit, into ``room.walls`` (-1 where a ray hits nothing).
     """
+    room = as_room(room)
     poses = check_poses(poses)
     index = np.array([i for i, w in enumerate(room.walls) if w.visible or not visible_only], dtype=np.int64)
     seg = room.segments()[index]  # (W, 2, 2)
@@ -86,9 +87,11 @@ def cast(room: Room, poses, fov: float = FOV, resolution: int = RESOLUTION, visi
     return dist, wall
 
 
-def render(room: Room, poses, fog: float | None = None, fov: float = FOV, resolution: int = RESOLUTION,
+def render(room: Room | str, poses, fog: float | None = None, fov: float = FOV, resolution: int = RESOLUTION,
            texture=None) -> np.ndarray:
-    """First-person images of ``room`` from ``poses`` (N, 3) as float32 (N, 3, 256) in [0, 1].
+    """First-person images of ``room`` (a :class:`~src.world.rooms.Room` or a room's name) from
+    ``poses`` (N, 3) as float32 (N, 3, 256) in [0, 1], channels first: ``images[i, c, j]`` is
+    colour c of pixel j (``plt.imshow`` wants ``images[i].T[None]``, (1, 256, 3)).
 
     ``fog``: None (default) for flat colours, or a range in px for Flatland's shading.
     ``texture``: None (default) paints the walls as ``room.texture`` says (flat in the paper's
@@ -96,8 +99,7 @@ def render(room: Room, poses, fog: float | None = None, fov: float = FOV, resolu
     """
     if fog is not None and not (np.isfinite(fog) and fog > 0):
         raise InputError(f"fog must be a positive range in px or None, got {fog!r}")
-    if texture is not None:
-        room = with_texture(room, texture)
+    room = as_room(room) if texture is None else with_texture(room, texture)
     dist, wall = cast(room, poses, fov, resolution)
     if room.texture > 0:  # the hit points, for the stripes' positions along the walls
         p = check_poses(poses)
