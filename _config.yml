@@ -62,5 +62,11 @@ sphinx:
     bibtex_reference_style: author_year   # citations in the text: Wolpert et al. (1995)
     bibtex_default_style: author_year     # the bibliography: alpha's formatting, author-year labels
     html_show_copyright: true
+    html_static_path: [book/_static]   # book/_static/book.css: captions at body contrast, tables that scroll in their own box
+    html_css_files: [book.css]
+    # each chapter ends with its own bibliography (":filter: docname in docnames") and
+    # book/references.md lists everything: the same entry in two bibliographies is meant, and a
+    # citation links to its own page's list first. myst.domains: jupyter-book's own default.
+    suppress_warnings: [myst.domains, bibtex.duplicate_citation]
     nb_execution_show_tb: true   # a failing cell prints its traceback in the build log
     nb_render_markdown_format: myst   # a cell's Markdown output is MyST: src.figures.display.Box renders as an admonition

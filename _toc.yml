@@ -12,3 +12,4 @@ chapters:
   - file: book/invisible
   - file: book/ladder
   - file: book/metrics
+  - file: book/references

@@ -410,3 +410,41 @@ def test_nbval_runs_the_cell_as_a_no_op(tmp_path):
                           capture_output=True, text=True, timeout=600, cwd=tmp_path, env=_env())
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     assert "2 passed" in done.stdout
+
+
+# --- the bibliography and the book's own style (issue 18) ---------------------------------------
+
+def test_each_page_lists_what_it_cites_and_the_references_page_everything():
+    """A page's bibliography is filtered to what that page cites; book/references.md lists the
+    whole bibliography and is in the table of contents; the config lets one entry stand in two
+    lists (a citation links to its own page's list first) without a warning."""
+    pages = sorted((ROOT / "book").glob("*.ipynb")) + [ROOT / "book" / "index.md"]
+    for page in pages:
+        text = page.read_text(encoding="utf-8")
+        cites = "{cite:" in text
+        lists = re.findall(r"```\{bibliography\}[^`]*```", text.replace("\\n", "\n").replace('\\"', '"'))
+        assert len(lists) == (1 if cites else 0), f"{page.name}: {len(lists)} bibliographies, cites: {cites}"
+        assert all(":filter: docname in docnames" in b for b in lists), page.name
+    full = (ROOT / "book" / "references.md").read_text(encoding="utf-8")
+    assert "```{bibliography}\n```" in full
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text(encoding="utf-8"))
+    assert {"file": "book/references"} in toc["chapters"]
+    config = yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf-8"))["sphinx"]["config"]
+    assert {"myst.domains", "bibtex.duplicate_citation"} <= set(config["suppress_warnings"])
+
+
+def test_the_reproduced_paper_is_cited_by_its_title():
+    """It names no authors or year, so {cite:t}/{cite:p} would print "n.d.": the book cites it
+    with {cite:author} / {cite:authorpar}, which print its title."""
+    for page in [*sorted((ROOT / "book").glob("*.ipynb")), *sorted((ROOT / "book").glob("*.md"))]:
+        text = page.read_text(encoding="utf-8")
+        assert not re.search(r"\{cite:(t|p|ts|ps)\}`[^`]*roleofembodiment", text), page.name
+
+
+def test_config_serves_the_book_css():
+    config = yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf-8"))["sphinx"]["config"]
+    assert config["html_css_files"] == ["book.css"]
+    (static,) = config["html_static_path"]
+    css = (ROOT / static / "book.css").read_text(encoding="utf-8")
+    assert "figcaption" in css and "var(--pst-color-text-base)" in css  # captions at body contrast
+    assert ".pst-scrollable-table-container" in css and "overflow-x: auto" in css

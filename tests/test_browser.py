@@ -15,7 +15,14 @@ it). The raw HTML must not load plotly from a CDN. Where the build serves MathJa
 
 A second browser test (``test_no_output_or_table_overflows``, see its docstring) lays
 each page out at 1280 px with Selenium driving Debian's ``chromedriver`` (package
-``chromium-driver``) and fails on every output block or table that scrolls sideways.
+``chromium-driver``) and fails on every output block or table that scrolls sideways. A third
+(``test_page_fits_the_screen``) lays each page out at 1280 and at 390 px (a phone) and fails
+when the page scrolls sideways or a table, figure, image or code block reaches outside its own
+scroll box; ``test_front_page_orients_in_two_screens`` measures the front page.
+
+The rendered text of every page is read too, without a browser
+(``test_rendered_text_reads_well``): every table has a caption (its number and what to look
+at), no number is written "-0.00", and no ``_{`` of TeX stands outside math.
 """
 from __future__ import annotations
 
@@ -491,3 +498,211 @@ def test_sideways_scroll_message_names_each_element():
     assert lines[2].startswith("  - page: div.pst-scrollable-table-container: scrollWidth 900 > clientWidth 700: 'a | b'")
     assert "fit" not in lines[2]  # no character estimate for a table
     assert overflow_message("book/index", "u", []) == ""
+
+
+
+# ---------------------------------------------------------------------------------------------
+# The rendered text (issue 18): captions, numbers, math. Read from the built HTML, no browser.
+
+MINUS_ZERO = re.compile(r"(?<![\w.])[-\u2212]0\.0+(?![\d])")
+"""A number written as minus zero: "-0.00", "−0.000" (not "-0.001")."""
+SKIP_CLASSES = {"math", "cell_input", "highlight", "MathJax"}
+"""Elements whose text is not prose: math (TeX source until MathJax typesets it) and code."""
+
+
+class _ArticleText(HTMLParser):
+    """The prose and output text of a page's article (code, math, scripts left out) and, per
+    table, whether it has a caption with words in it."""
+
+    SKIP_TAGS = {"script", "style", "pre", "code", "svg"}
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.depth = 0            # > 0 inside <article>
+        self.stack: list[tuple[str, bool]] = []  # (tag, skipped) of the open elements in the article
+        self.text: list[str] = []
+        self.tables: list[dict] = []
+        self._open_tables: list[dict] = []
+        self._in_caption = 0
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "article":
+            self.depth += 1
+        if not self.depth or tag in VOID:
+            return
+        classes = set((a.get("class") or "").split())
+        skipped = tag in self.SKIP_TAGS or bool(classes & SKIP_CLASSES) or (bool(self.stack) and self.stack[-1][1])
+        self.stack.append((tag, skipped))
+        if tag == "table":
+            record = {"id": a.get("id", ""), "caption": "", "first_cell": ""}
+            self.tables.append(record)
+            self._open_tables.append(record)
+        if tag == "caption" and self._open_tables:
+            self._in_caption += 1
+
+    def handle_endtag(self, tag):
+        if not self.depth or tag in VOID:
+            return
+        if tag == "article":
+            self.depth -= 1
+            return
+        while self.stack:
+            top, _ = self.stack.pop()
+            if top == "table" and self._open_tables:
+                self._open_tables.pop()
+            if top == "caption" and self._in_caption:
+                self._in_caption -= 1
+            if top == tag:
+                break
+
+    def handle_data(self, data):
+        if not self.depth:
+            return
+        if self._in_caption and self._open_tables:
+            self._open_tables[-1]["caption"] += data
+        elif self._open_tables and not self._open_tables[-1]["first_cell"]:
+            self._open_tables[-1]["first_cell"] = data.strip()
+        if not (self.stack and self.stack[-1][1]):
+            self.text.append(data)
+
+
+def rendered_text_problems(html: str) -> list[str]:
+    """What a first-time reader should not meet on a page: a table without a caption, a number
+    written as minus zero, TeX's ``_{`` outside math."""
+    parser = _ArticleText()
+    parser.feed(html)
+    problems = [f"a table without a caption (it starts {t['first_cell']!r})" for t in parser.tables
+                if not re.sub(r"^\s*Table\s+[\d.]+\s*", "", " ".join(t["caption"].split()).rstrip("#")).strip()]
+    text = " ".join(" ".join(parser.text).split())
+    for m in MINUS_ZERO.finditer(text):
+        problems.append(f"a number written as minus zero: ...{text[max(0, m.start() - 40):m.end() + 20]}...")
+    for m in re.finditer(r"_\{", text):
+        problems.append(f"TeX outside math: ...{text[max(0, m.start() - 40):m.end() + 20]}...")
+    return problems
+
+
+def test_rendered_text_problems_are_found():
+    good = ('<article><p>A mean of 0.03 ± 0.09 and -0.001, see <span class="math">\\(o_{n-1}\\)</span>.</p>'
+            '<pre>x = f"a_{t}"</pre><table><caption><span class="caption-number">Table 1 </span>'
+            '<span class="caption-text">What to look at.</span></caption><tr><td>-0.02</td></tr></table></article>')
+    assert rendered_text_problems(good) == []
+    bad = ('<article><p>copying o_{n-1}</p><table><tr><td>-0.00 [-0.01, 0.00]</td></tr></table>'
+           '<table><caption><span class="caption-number">Table 2 </span></caption><tr><td>x</td></tr></table>'
+           '</article><p>outside the article: -0.00</p>')
+    problems = rendered_text_problems(bad)
+    assert len(problems) == 4, problems
+    assert sum(p.startswith("a table without a caption") for p in problems) == 2  # an empty caption too
+    assert sum("minus zero" in p for p in problems) == 1 and sum("TeX" in p for p in problems) == 1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", PAGES)
+def test_rendered_text_reads_well(page, built_book):
+    problems = rendered_text_problems((built_book / (page + ".html")).read_text(encoding="utf-8"))
+    assert not problems, f"{page}: " + "; ".join(problems[:5]) + (f" (and {len(problems) - 5} more)" if len(problems) > 5 else "")
+
+
+# ---------------------------------------------------------------------------------------------
+# Layout at 1280 and at 390 px (a phone): the page never scrolls sideways, and every table,
+# figure, image, plotly div and code block lies inside the screen or inside its own scroll box.
+
+PHONE = 390
+FIT_SELECTORS = ("table", "figure", "img", ".plotly-graph-div", "pre", "mjx-container", "div.cell_output",
+                 ".admonition")
+
+_FIT_JS = r"""
+const [selectors] = arguments;
+const root = document.querySelector('article') || document.body;
+const width = document.documentElement.clientWidth;
+function box(el) {  // the nearest ancestor that clips or scrolls sideways, or null (the screen)
+  for (let e = el.parentElement; e && e !== document.body; e = e.parentElement) {
+    if (['auto', 'scroll', 'hidden', 'clip'].includes(getComputedStyle(e).overflowX)) return e;
+  }
+  return null;
+}
+function label(el) {
+  let s = el.tagName.toLowerCase() + (el.id ? '#' + el.id : '');
+  for (const c of el.classList) if (!['docutils', 'container', 'notranslate'].includes(c)) s += '.' + c;
+  return s;
+}
+const found = [];
+for (const el of root.querySelectorAll(selectors.join(', '))) {
+  const r = el.getBoundingClientRect();
+  if (r.width === 0 || r.height === 0) continue;  // folded away (a closed dropdown)
+  // inside a box that scrolls or clips, the element may be wider than the box (it scrolls in
+  // it); then the box itself, the outermost such box, must lie within the screen
+  let outer = null;
+  for (let b = box(el); b; b = box(b)) outer = b;
+  const r2 = outer ? outer.getBoundingClientRect() : r;
+  if (r2.right > width + 1 || r2.left < -1) {
+    const section = el.closest('section[id]');
+    found.push({element: label(el), box: outer ? label(outer) : 'none', left: Math.round(r2.left),
+                right: Math.round(r2.right), section: section ? section.id : ''});
+  }
+}
+return {width: width, pageWidth: document.documentElement.scrollWidth, found: found};
+"""
+
+
+def _viewport(driver, width: int, height: int, mobile: bool = False) -> None:
+    """Lay pages out in a viewport of exactly ``width`` x ``height`` CSS px (DevTools device
+    metrics; ``mobile``: a phone, whose scrollbars take no width)."""
+    driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
+                           {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": mobile})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("width", [WIDTH, PHONE], ids=["1280px", "390px"])
+@pytest.mark.parametrize("page", PAGES)
+def test_page_fits_the_screen(page, width, webdriver_chromium, server):
+    """At a laptop's 1280 px and a phone's 390 px the page does not scroll sideways, and every
+    table, figure, image, plotly figure, code block and output lies within the screen, or
+    within a box of its own that scrolls sideways (a wide table on a phone), itself within the
+    screen. On failure a full-page screenshot is saved under ``$BROWSER_ARTIFACTS``."""
+    driver = webdriver_chromium
+    _viewport(driver, width, 900, mobile=width < 600)
+    try:
+        driver.get(f"{server}/{page}.html")
+        driver.execute_async_script(_SETTLE_JS)
+        result = driver.execute_script(_FIT_JS, list(FIT_SELECTORS))
+        problems = []
+        if result["pageWidth"] > result["width"] + 1:
+            problems.append(f"the page scrolls sideways: {result['pageWidth']} px wide in a {result['width']} px window")
+        problems += [f"{f['element']} in section {f['section']!r} (its scroll box: {f['box']}) reaches "
+                     f"{f['left']}..{f['right']} px, outside the {result['width']} px screen" for f in result["found"]]
+        if problems:
+            ARTIFACTS.mkdir(parents=True, exist_ok=True)
+            shot = ARTIFACTS / f"{page.replace('/', '_')}.fit-{width}.png"
+            _full_page_screenshot(driver, shot)
+            pytest.fail(f"{page} at {width} px: " + "; ".join(problems[:6]) + f"\nscreenshot: {shot}", pytrace=False)
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+
+
+@pytest.mark.slow
+def test_front_page_orients_in_two_screens(webdriver_chromium, server):
+    """At 1280 x 800 the front page shows, within its first two screens, the three bullets
+    (the claim, what we measured, what we found), the figure, "Start here" and the whole list
+    of chapters."""
+    driver = webdriver_chromium
+    _viewport(driver, WIDTH, 800)
+    try:
+        driver.get(f"{server}/book/index.html")
+        driver.execute_async_script(_SETTLE_JS)
+        where = driver.execute_script(r"""
+const art = document.querySelector('article');
+const bottom = el => el ? Math.round(el.getBoundingClientRect().bottom + window.scrollY) : null;
+const bullets = Array.from(art.querySelectorAll('ul > li')).slice(0, 3).map(li => li.textContent.trim().slice(0, 20));
+const start = Array.from(art.querySelectorAll('p')).find(p => p.textContent.trim().startsWith('Start here'));
+let list = start; while (list && list.tagName !== 'OL') list = list.nextElementSibling;
+return {screen: window.innerHeight, bullets: bullets, figure: bottom(art.querySelector('figure')),
+        start: bottom(start), list: bottom(list), items: list ? list.querySelectorAll('li').length : 0};""")
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+    starts = ("The paper", "What we measured", "What we found")
+    assert len(where["bullets"]) == 3 and all(b.startswith(s) for b, s in zip(where["bullets"], starts)), where
+    assert where["start"] and where["items"] >= 9, f"no 'Start here' followed by the list of chapters: {where}"
+    limit = 2 * where["screen"]
+    for part in ("figure", "start", "list"):
+        assert where[part] <= limit, f"the front page's {part} ends at {where[part]} px, below two screens ({limit} px): {where}"

@@ -91,9 +91,23 @@ def test_coverage_figure(traj):
     assert _is_white(fig)
     a, b, bar = fig.axes
     assert (a.get_xlabel(), a.get_ylabel(), b.get_xlabel()) == ("x (px)", "y (px)", "x (px)")
-    assert bar.get_ylabel() == "% of steps per bin"
+    assert bar.get_xlabel() == "% of steps per bin"  # a horizontal bar under the panels
     labelled = F.coverage_figure(traj, label_invisible=True)
-    assert [t.get_text() for t in labelled.axes[0].get_legend().get_texts()] == ["invisible wall"]
+    assert [t.get_text() for t in labelled.legends[0].get_texts()] == ["invisible\nwall"]
+    assert not F.coverage_figure(traj.poses, rooms="simple", label_invisible=True).legends  # no invisible wall
+
+
+def test_coverage_walls_are_thin_and_the_invisible_wall_is_drawn_as_its_legend(traj):
+    """The walls hide no bin of the map (issue 18): thin lines; the invisible wall white dashes
+    edged in black, on the map and in the legend alike."""
+    fig = F.coverage_figure([traj], label_invisible=True)
+    ax = fig.axes[0]
+    assert max(ln.get_linewidth() for ln in ax.lines) <= 1.6
+    hidden = [ln for ln in ax.lines if ln.get_linestyle() != "-"]
+    assert len(hidden) == 2 and all(ln.get_color() == "white" for ln in hidden)
+    (handle,) = fig.legends[0].legend_handles
+    assert handle.get_color() == "white" and handle.get_path_effects()
+    assert _png_width(fig) <= COLUMN_PX and fig.axes[0].get_window_extent().width >= 150  # not 130 px maps
 
 
 def test_action_and_windows_figures(traj):
@@ -317,3 +331,139 @@ def test_metrics_chapter_figures_fit_the_column_and_draw_what_their_captions_say
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["across", "same side"]
     for f in (F.latent_maps_figure({"a": z}, colour=poses[:, 0]), F.geodesic_figure("wall", pairs), fig):
         assert _is_white(f) and _png_width(f) <= COLUMN_PX
+
+
+# --- text that reads (issue 18): tick labels of at least 10 px at 1280 px ------------------------
+
+MIN_TEXT_PX = 10
+
+
+def _text_px(fig) -> list[tuple[str, float]]:
+    """Every visible piece of text of a matplotlib figure and its height in CSS px as the book
+    shows it: font size (pt) at :data:`~src.figures.canvas.DPI`, shrunk with the PNG when the
+    PNG is wider than the column."""
+    from matplotlib.text import Text
+    from src.figures.canvas import DPI
+
+    scale = min(1.0, COLUMN_PX / _png_width(fig))  # also draws the figure, so ticks exist
+    return [(t.get_text(), t.get_fontsize() * DPI / 72 * scale) for t in fig.findobj(Text)
+            if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
+
+
+def test_every_figure_s_text_is_at_least_10_px(traj, latent):
+    z, poses = latent
+    rng = np.random.default_rng(0)
+    history = {"train": [0.3, 0.2], "val": [0.35, 0.25], "reference": {"mean_image": 0.23, "copy_last": 0.14}}
+    groups = {room: list(rng.random(5)) for room in src.ROOM_NAMES}
+    figures = {
+        "room": F.room_figure("wall", pose=(60, 50, 0.8)), "rooms": F.rooms_figure(src.ROOM_NAMES),
+        "strip": F.strip_figure(traj.observations[:3], labels=["a", "b", "c"]),
+        "coverage": F.coverage_figure([traj] * 3, bins=10, titles=["invisible_wall, seed 0"] * 3,
+                                      label_invisible=True),
+        "action": F.action_figure(traj), "windows": F.windows_figure(10_000, 15),
+        "prediction": F.prediction_figure(rng.random((3, 3, 3, 256)), rng.random((3, 3, 256))),
+        "latent": F.latent_figure(z, poses, title="invisible_wall, real actions, seed 0"),
+        "loss": F.loss_figure(history, title="live run"),
+        "latent maps": F.latent_maps_figure({"a": z, "b": 2 * z}, colour=poses[:, 0]),
+        "geodesic": F.geodesic_figure("wall", [((60, 40), (140, 40))]),
+        "seeds": F.seed_figure({f"metric {k}": groups for k in range(4)}, lines={"metric 0": {"copy": 0.5}}),
+        "claims": F.claim_figure({"a": groups, "b": groups}, {"simple": "flat", "wall": "bent"}),
+    }
+    small = {name: [(text, round(px, 1)) for text, px in _text_px(fig) if px < MIN_TEXT_PX]
+             for name, fig in figures.items()}
+    assert not any(small.values()), {k: v for k, v in small.items() if v}
+
+
+def test_text_size_check_catches_small_text():
+    fig = F.rooms_figure(src.ROOM_NAMES)
+    fig.axes[0].tick_params(labelsize=5)
+    assert min(px for _, px in _text_px(fig)) < MIN_TEXT_PX
+
+
+def test_claim_figure_says_what_the_paper_claims():
+    groups = {room: [0.9, 0.8, 0.85] for room in src.ROOM_NAMES}
+    fig = F.claim_figure({"how flat": groups, "wall index": groups},
+                         {"simple": "flat", "wall": "bent", "invisible_wall": "bent"})
+    assert [ax.get_title() for ax in fig.axes] == ["how flat", "wall index"]
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == [
+        "simple\npaper: flat", "wall\npaper: bent", "invisible_wall\npaper: bent"]
+    assert fig.get_figheight() <= 2.0 and _png_width(fig) <= COLUMN_PX
+
+
+def test_latent_plotly_ticks_are_few_and_readable(latent):
+    fig = I.latent_plotly(*latent)
+    for axis in (fig.layout.scene.xaxis, fig.layout.scene.yaxis, fig.layout.scene.zaxis):
+        assert axis.nticks <= 4 and axis.tickfont.size >= MIN_TEXT_PX
+
+
+# --- tables and numbers for the chapters (src.figures.display) -----------------------------------
+
+from src.figures import display as D  # noqa: E402
+
+
+def test_cell_is_mean_plus_minus_half_the_interval():
+    from src.measures.stats import interval
+
+    values = [0.02, 0.05, 0.03]
+    m, lo, hi, _ = interval(values)
+    assert D.cell(values) == f"{m:.2f} ± {(hi - lo) / 2:.2f}" == "0.03 ± 0.04"
+    assert D.cell([0.8867, 0.9, 0.87], 3) == "0.886 ± 0.037"
+    assert D.cell([1.0]) == "1.00" and D.cell([]) == "n/a" and D.cell([float("nan"), 2.0]) == "2.00"
+
+
+def test_no_number_is_ever_minus_zero():
+    assert D.cell([-0.001, 0.0005, -0.0002]) == "0.00 ± 0.00"
+    assert D.number(-0.004) == "0.00" and D.number(-0.004, 3) == "-0.004" and D.number(-0.0) == "0.00"
+    assert D.signed(0.26) == "+0.26" and D.signed(-0.04) == "-0.04" and D.signed(-0.001) == "0.00"
+    assert D.number(float("nan")) == "n/a" and D.number(None) == "n/a"
+    frame = D.table([{"a": "-0.00 [-0.01, 0.00]", "b": -0.0001, "c": "-0.001"}], caption="c", name="tbl-x").frame
+    assert list(frame.iloc[0]) == ["0.00 [-0.01, 0.00]", "0.000", "-0.001"]
+
+
+def test_table_is_a_numbered_captioned_myst_table():
+    rows = [{"room": "simple", "move": 1, "x": 0.5, "what": "o_{n-1} | o_n"},
+            {"room": "simple", "move": 2, "x": 1.25, "what": "copy o_14"},
+            {"room": "wall", "move": 1, "x": float("nan"), "what": True}]
+    t = D.table(rows, index=["room", "move"], name="tbl-test", caption="What to look at.")
+    md = t._repr_markdown_().splitlines()
+    assert md[:3] == [":::{table} What to look at.", ":name: tbl-test", ""]
+    assert md[3] == "| room | move | x | what |"
+    assert md[4] == "| :--- | ---: | ---: | :--- |"  # numbers right, words left
+    assert md[5] == "| simple | 1 | 0.500 | $o_{n-1}$ \\| $o_{n}$ |"  # symbols as math, | escaped
+    assert md[6] == "|  | 2 | 1.250 | copy $o_{14}$ |"  # the repeated room left blank
+    assert md[7] == "| wall | 1 | n/a | yes |" and md[-1] == ":::"
+    assert repr(t) == t.frame.to_string() and "o_{n-1}" in repr(t)  # nbval compares the plain text
+    folded = D.table(rows, name="tbl-test", caption="c", fold="All rows")._repr_markdown_()
+    assert folded.startswith("::::{dropdown} All rows\n:::{table} c") and folded.endswith(":::\n::::\n")
+    assert D.table(rows, index="room", corner="seed 0", name="tbl-a", caption="c")._columns()[0][0] == "seed 0"
+
+
+def test_a_table_without_caption_or_with_a_bad_name_is_refused():
+    rows = [{"a": 1}]
+    with pytest.raises(TypeError):
+        D.table(rows, name="tbl-x")  # caption is required
+    with pytest.raises(ValueError, match="caption"):
+        D.table(rows, caption="  ", name="tbl-x")
+    with pytest.raises(ValueError, match="name"):
+        D.table(rows, caption="c", name="Table 1")
+
+
+def test_captioned_writes_every_cell_as_text():
+    import pandas as pd
+
+    frame = pd.DataFrame({"n": [3, 4], "r": [1.23456, float("nan")], "ok": [True, False]}, index=["a", "b"])
+    t = D.captioned(frame, "c", "tbl-x", digits=2)
+    assert t.frame.to_dict("list") == {"n": ["3", "4"], "r": ["1.23", "n/a"], "ok": ["yes", "no"]}
+    assert "| a | 3 | 1.23 | yes |" in t._repr_markdown_()
+
+
+def test_layer_shapes_records_every_layer_and_removes_its_hooks():
+    import torch
+    from src import ModelConfig, PredictiveModel
+
+    model = PredictiveModel(ModelConfig())
+    frames, actions = torch.zeros(2, 14, 3, 256), torch.zeros(2, 14, 2)
+    shapes = D.layer_shapes(model, frames, actions)
+    assert shapes[0] == {"layer": "encoder.conv.0", "type": "Conv1d", "output shape": "(28, 16, 64)"}
+    assert shapes[-1]["output shape"] == "(2, 3, 256)" and "ELU" not in {s["type"] for s in shapes}
+    assert all(not m._forward_hooks for m in model.modules())

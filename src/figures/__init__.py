@@ -14,6 +14,7 @@ from __future__ import annotations
 from ..world.topdown import draw_room, top_down_array
 from .canvas import COLUMN_WIDTH, BookFigure
 from .learned import (
+                              claim_figure,
                               geodesic_figure,
                               latent_figure,
                               latent_maps_figure,
@@ -33,7 +34,7 @@ from .world import (
                               windows_figure,
 )
 
-__all__ = ["BookFigure", "draw_room", "room_figure", "rooms_figure", "top_down_array", "draw_strip",
+__all__ = ["BookFigure", "claim_figure", "draw_room", "room_figure", "rooms_figure", "top_down_array", "draw_strip",
            "strip_figure", "show_figure", "coverage_figure", "action_figure", "windows_figure",
            "prediction_figure", "latent_figure", "loss_figure", "latent_maps_figure", "geodesic_figure",
            "wall_pairs_figure", "seed_figure", "COLUMN_WIDTH"]

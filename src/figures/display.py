@@ -1,37 +1,155 @@
-"""Tables and verdict boxes for the chapters: results as real tables, verdicts as boxes
-(every chapter that reports a measurement).
+"""Tables and verdict boxes for the chapters: results as numbered, captioned tables, verdicts as
+boxes (every chapter that reports a measurement).
 
-:func:`table` turns rows into a pandas DataFrame (its HTML is a table the book's theme
-styles and wraps; printed text would not wrap and scrolls sideways). :class:`Box` is a
-MyST admonition whose text a cell computes: the book renders it as a box (``myst-nb`` with
-``nb_render_markdown_format: myst``), and its plain-text form, which nbval compares, holds
-the same words. Numbers go in as ``mean [lo, hi]`` over seeds (:func:`src.measures.stats.fmt`).
+:func:`table` (rows of dicts) and :func:`captioned` (a pandas DataFrame) make a :class:`Table`.
+A cell whose last value is a Table shows, in the book, a MyST ``{table}`` directive: a real
+table with a number ("Table 3"), its caption above it and a ``:name:`` that the text refers to
+with ``{numref}`` (``myst-nb`` renders a cell's Markdown output as MyST:
+``nb_render_markdown_format: myst``). Its plain-text form, which nbval compares, is the table
+as pandas prints it. :class:`Box` is a MyST admonition whose text a cell computes.
+
+Numbers go in as text made by :func:`cell` (``mean ± h`` over seeds, the rule the notation
+page states once) and :func:`number`; neither ever writes "-0.00". A Table also turns any
+"-0.00" left in a cell into "0.00", and ``o_{n-1}``-style symbols into math.
 """
 from __future__ import annotations
 
+import math
+import re
 import textwrap
 
-from ..measures.stats import fmt
+from ..measures.stats import interval
 
 WIDTH = 76
 """Characters of monospace text that fit the book's text column at 1280 px."""
 
+_NEGATIVE_ZERO = re.compile(r"(?<![\w.])-(?=0(?:\.0+)?(?![\d.]))")  # "-0.00", "-0", not "-0.01"
+_SYMBOL = re.compile(r"(?<![\w$\\])o_(?:\{([^{}$]*)\}|(\d+|n)(?![\w]))")  # o_{n-1}, o_14, o_n
+_NUMERIC = re.compile(r"^[-+]?[\d,]*\.?\d+(%|x)?( ± [\d,]*\.?\d+%?)?$")
 
-def table(rows: list[dict], columns: dict[str, str] | None = None, index: str | None = None):
-    """A DataFrame of ``rows`` (dicts): ``columns`` maps row keys to column titles, in order
-    (default: every key of the first row); ``index`` is the key whose values label the rows.
-    It sets pandas' ``display.max_colwidth`` to None, so that long cells are shown whole."""
-    import pandas as pd
 
-    pd.set_option("display.max_colwidth", None)  # a verdict in words is never cut to 50 characters
-    columns = columns or {k: k for k in rows[0]}
-    frame = pd.DataFrame([{title: r.get(key, "") for key, title in columns.items()} for r in rows])
-    return frame.set_index(columns[index]) if index else frame
+def number(x, digits: int = 2) -> str:
+    """``x`` with ``digits`` decimals; 'n/a' for None or NaN; never '-0.00' (a value that
+    rounds to zero is written without its sign)."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "n/a"
+    text = f"{float(x):.{digits}f}"
+    return _NEGATIVE_ZERO.sub("", text)
+
+
+def signed(x, digits: int = 2) -> str:
+    """``x`` with its sign always written ('+0.26', '-0.04'), and '0.00' for a value that
+    rounds to zero."""
+    text = number(x, digits)
+    return text if text.startswith("-") or text == "n/a" or float(text) == 0 else "+" + text
 
 
 def cell(values, digits: int = 2) -> str:
-    """One table cell: ``mean [lo, hi]`` of ``values`` over seeds."""
-    return fmt(values, digits)
+    """One table cell over seeds: ``mean ± h``, where ``[mean - h, mean + h]`` is the 95 %
+    t-interval of :func:`src.measures.stats.interval`,
+
+        h = t_{0.975, k-1} · s / sqrt(k)   (s the sample standard deviation of the k values);
+
+    the mean alone for one value, 'n/a' for none. ``cell([0.02, 0.05, 0.03])`` is
+    '0.03 ± 0.04'. Neither part is ever written '-0.00'."""
+    m, lo, hi, k = interval(values)
+    if k == 0:
+        return "n/a"
+    if k == 1 or not math.isfinite(lo):
+        return number(m, digits)
+    return f"{number(m, digits)} ± {number((hi - lo) / 2, digits)}"
+
+
+def _text(value, digits: int) -> str:
+    """A value as the text of a table cell."""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "n/a"
+    if isinstance(value, float):
+        return number(value, digits)
+    if hasattr(value, "dtype") and getattr(value.dtype, "kind", "") == "f":  # numpy float
+        return _text(float(value), digits)
+    return _NEGATIVE_ZERO.sub("", str(value))
+
+
+class Table:
+    """A numbered table with a caption: ``frame`` (a DataFrame of text), ``caption`` (MyST
+    Markdown: what the table shows and what to look at), ``name`` (its label, ``tbl-...``).
+    ``fold`` is the title of a dropdown that holds the table folded (None: shown)."""
+
+    def __init__(self, frame, caption: str, name: str, fold: str | None = None):
+        if not caption or not caption.strip():
+            raise ValueError("a table needs a caption that says what to look at")
+        if not re.fullmatch(r"tbl-[a-z0-9-]+", name or ""):
+            raise ValueError(f"a table's name is 'tbl-' and lowercase words joined by '-', not {name!r}")
+        self.frame, self.caption, self.name, self.fold = frame, " ".join(caption.split()), name, fold
+
+    def _columns(self) -> tuple[list[str], list[list[str]]]:
+        """Header and rows as text, the index levels first (a repeated outer level left blank)."""
+        frame = self.frame
+        shown_index = not (frame.index.names == [None] and list(frame.index) == list(range(len(frame))))
+        corner = frame.columns.name or ""
+        names = [n or (corner if i == 0 else "") for i, n in enumerate(frame.index.names)] if shown_index else []
+        header = names + [", ".join(map(str, c)) if isinstance(c, tuple) else str(c) for c in frame.columns]
+        rows, previous = [], None
+        for key, values in zip(frame.index, frame.itertuples(index=False)):
+            key = key if isinstance(key, tuple) else (key,)
+            lead = [str(k) for k in key] if shown_index else []
+            if previous is not None and len(key) > 1:
+                for level in range(len(key) - 1):  # blank an outer level equal to the row above
+                    if key[: level + 1] == previous[: level + 1]:
+                        lead[level] = ""
+            previous = key
+            rows.append(lead + [str(v) for v in values])
+        return header, rows
+
+    def _repr_markdown_(self) -> str:
+        header, rows = self._columns()
+
+        def md(text: str) -> str:
+            text = _SYMBOL.sub(lambda m: f"$o_{{{m.group(1) or m.group(2)}}}$", text)
+            return text.replace("|", r"\|")
+
+        right = [all(_NUMERIC.match(r[i]) or r[i] in ("", "n/a") for r in rows) and any(r[i] for r in rows)
+                 for i in range(len(header))]
+        lines = [":::{table} " + md(self.caption), f":name: {self.name}", "",
+                 "| " + " | ".join(md(h) for h in header) + " |",
+                 "| " + " | ".join("---:" if r else ":---" for r in right) + " |"]
+        lines += ["| " + " | ".join(md(c) for c in row) + " |" for row in rows]
+        text = "\n".join(lines) + "\n:::\n"
+        if self.fold:
+            text = f"::::{{dropdown}} {self.fold}\n{text}::::\n"
+        return text
+
+    def __repr__(self) -> str:
+        return self.frame.to_string()
+
+
+def captioned(frame, caption: str, name: str, digits: int = 3, fold: str | None = None) -> Table:
+    """A :class:`Table` of a DataFrame: every cell written as text (floats with ``digits``
+    decimals, booleans as yes/no, NaN as 'n/a'), its index and column names kept."""
+    text = frame.copy()
+    for column in text.columns:
+        text[column] = [_text(v, digits) for v in frame[column]]
+    return Table(text, caption, name, fold)
+
+
+def table(rows: list[dict], columns: dict[str, str] | None = None, index=None, *, caption: str,
+          name: str, corner: str | None = None, digits: int = 3, fold: str | None = None) -> Table:
+    """A :class:`Table` of ``rows`` (dicts): ``columns`` maps row keys to column titles, in
+    order (default: every key of the first row); ``index`` is the key (or list of keys) whose
+    values label the rows; ``corner`` the title of the label column when the index has none."""
+    import pandas as pd
+
+    columns = columns or {k: k for k in rows[0]}
+    frame = pd.DataFrame([{title: r.get(key, "") for key, title in columns.items()} for r in rows])
+    if index is not None:
+        keys = [index] if isinstance(index, str) else list(index)
+        frame = frame.set_index([columns.get(k, k) for k in keys])
+    if corner is not None:
+        frame = frame.rename_axis(index=corner if index is None or isinstance(index, str) else None)
+    return captioned(frame, caption, name, digits, fold)
 
 
 class Box:
@@ -49,4 +167,29 @@ class Box:
         return f"{self.title}\n{body}"
 
 
-__all__ = ["WIDTH", "table", "cell", "Box"]
+def layer_shapes(model, *inputs) -> list[dict]:
+    """What each layer of a torch ``model`` returns for ``model(*inputs)``: one dict per
+    leaf layer, in the order they ran (``layer``, ``type``, ``output shape``); ELUs and
+    other activations that keep the shape are left out ({doc}`model`). Forward hooks record
+    the shapes and are removed afterwards; the model runs without gradients."""
+    import torch
+
+    shapes, hooks = [], []
+
+    def record(name, module, out):
+        out = out[0] if isinstance(out, tuple) else out  # an LSTM returns (outs, (h, c))
+        shapes.append({"layer": name, "type": type(module).__name__, "output shape": str(tuple(out.shape))})
+
+    for name, module in model.named_modules():
+        if not list(module.children()) and not isinstance(module, torch.nn.ELU):
+            hooks.append(module.register_forward_hook(lambda m, args, out, name=name: record(name, m, out)))
+    try:
+        with torch.no_grad():
+            model(*inputs)
+    finally:
+        for hook in hooks:
+            hook.remove()
+    return shapes
+
+
+__all__ = ["WIDTH", "number", "signed", "cell", "Table", "captioned", "table", "Box", "layer_shapes"]

@@ -266,6 +266,10 @@ LATENT_HEIGHT = 540
 """Height in px of :func:`latent_plotly` (its width follows the text column)."""
 
 
+SCENE_AXIS = dict(nticks=4, tickfont=dict(size=11), title_font=dict(size=13))
+"""Axes of the 3-D scenes of :func:`latent_plotly`: few ticks, text at least 11 px."""
+
+
 def latent_plotly(z, poses, title: str = "", max_points: int = MAX_LATENT_POINTS, seed: int = 0,
                   colour: str = "θ"):
     """Interactive 3-D scatter of the learned states ``z`` (N, 3), coloured by the agent's
@@ -317,7 +321,10 @@ def latent_plotly(z, poses, title: str = "", max_points: int = MAX_LATENT_POINTS
                    y=1 - 32 / height, yref="container", yanchor="top"),
         # the camera a little farther out than plotly's default (1.25, 1.25, 1.25), so that the box
         # still fits when the column (and so the scene) is narrower than it is tall
-        scene=dict(xaxis_title="z₁", yaxis_title="z₂", zaxis_title="z₃", domain=dict(x=[0, 1], y=[0, 1]),
+        # four ticks per axis at 11 px: the tick labels of z₂ and z₃ do not run into each other
+        # where the two axes meet
+        scene=dict(xaxis=dict(title="z₁", **SCENE_AXIS), yaxis=dict(title="z₂", **SCENE_AXIS),
+                   zaxis=dict(title="z₃", **SCENE_AXIS), domain=dict(x=[0, 1], y=[0, 1]),
                    camera=dict(eye=dict(x=1.45, y=1.45, z=1.0), center=dict(x=0, y=0, z=-0.12))),
         updatemenus=[dict(type="buttons", direction="right", active=COLOURS.index(colour), showactive=True,
                           x=0.0, xanchor="left", y=1 + (top - 60) / (height - top - bottom), yanchor="top",

@@ -69,21 +69,21 @@ def latent_figure(z, poses, title: str = "", max_points: int = 4000, seed: int =
         ax.set_facecolor((1, 1, 1, 0))
         for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
             axis.set_pane_color((1, 1, 1, 1))
-            axis.set_major_locator(MaxNLocator(3))
-            axis.set_tick_params(pad=-2)
-            axis.labelpad = -7
+            axis.set_major_locator(MaxNLocator(2, prune="both"))  # two ticks: no crowded corner
+            axis.set_tick_params(pad=-1)
+            axis.labelpad = -6
         kw = {} if lim is None else dict(vmin=lim[0], vmax=lim[1])
         sc = ax.scatter(z[:, 0], z[:, 1], z[:, 2], c=c, cmap=cmap, s=2, alpha=0.85, linewidths=0, **kw)
-        ax.set_xlabel("$z_1$", fontsize=8)
-        ax.set_ylabel("$z_2$", fontsize=8)
-        ax.set_zlabel("$z_3$", fontsize=8)
-        ax.tick_params(labelsize=7)
+        ax.set_xlabel("$z_1$", fontsize=9)
+        ax.set_ylabel("$z_2$", fontsize=9)
+        ax.set_zlabel("$z_3$", fontsize=9)
+        ax.tick_params(labelsize=8)
         ax.set_box_aspect(None, zoom=0.95)
         ax.set_title(f"coloured by {label.split()[0]}", fontsize=9, pad=0, y=0.97)
         cax = fig.add_axes((i / 3 + 0.04, 0.34 / height, 1 / 3 - 0.1, 0.07 / height))
         cb = fig.colorbar(sc, cax=cax, orientation="horizontal")
-        cb.set_label(label, fontsize=8, labelpad=1)
-        cb.ax.tick_params(labelsize=7)
+        cb.set_label(label, fontsize=9, labelpad=1)
+        cb.ax.tick_params(labelsize=8)
     if title:
         fig.suptitle(title, fontsize=10, y=1 - 0.02 / height)
     return fig
@@ -234,4 +234,15 @@ def seed_figure(panels: dict, columns: int = 3, zero: bool = False, lines: dict 
     if lines:
         fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7,
                    frameon=False)
+    return fig
+
+
+def claim_figure(panels: dict, claims: dict, width: float = COLUMN_WIDTH):
+    """The paper's claims against what we measured (the book's front page): :func:`seed_figure`
+    with one panel per measure (``panels`` as there: ``{title: {room: [value per seed]}}``) and,
+    under each room's name, what the paper claims for it (``claims``: ``{room: words}``)."""
+    fig = seed_figure(panels, columns=len(panels), width=width)
+    fig.set_size_inches(width, 1.9)  # one row of panels, short: the front page's first screens
+    for ax, groups in zip(fig.axes, panels.values()):
+        ax.set_xticks(range(len(groups)), [f"{g}\npaper: {claims.get(g, '')}" for g in groups], fontsize=8)
     return fig

@@ -4,6 +4,7 @@ Shown through :mod:`src.figures`, which re-exports them."""
 from __future__ import annotations
 
 import numpy as np
+from matplotlib import patheffects
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import MaxNLocator
 
@@ -90,14 +91,14 @@ def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size:
                     label_invisible: bool = False):
     """Where the agent spent its time (chapter "Sensorimotor data"): one 2-D histogram of (x, y)
     per trajectory, side by side on a shared colour scale (percent of the steps per bin), with
-    the room's walls on top.
+    the room's walls drawn thin on top so that they hide no bin.
 
     ``trajectories``: a :class:`~src.learning.data.Trajectory`, a poses array (T, >=2) or a list of them;
     ``rooms``: the rooms (names or :class:`~src.world.rooms.Room`), by default each trajectory's
-    ``meta["room"]``; ``size``: inches per panel, by default as much as fits the text column
-    (at most 3); ``label_invisible``: a legend entry "invisible wall" under the panels of rooms
-    that have one (see :func:`~src.world.topdown.draw_room`; the dashes are outlined in white so that
-    they show on the map). Axes: x (px), y (px); the colour bar is labelled.
+    ``meta["room"]``; ``size``: inches per panel, by default the text column shared between
+    the panels; ``label_invisible``: a legend entry "invisible wall" under the panels of rooms
+    that have one, drawn as on the maps (white dashes edged in black). Axes: x (px), y (px);
+    the colour bar under the panels is labelled.
     """
     items = trajectories if isinstance(trajectories, (list, tuple)) else [trajectories]
     if rooms is None:
@@ -112,28 +113,44 @@ def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size:
         hists.append(100.0 * h / max(len(p), 1))
     vmax = max(h.max() for h in hists) or 1.0
     n = len(items)
-    size = min(3.0, (COLUMN_WIDTH - 0.9) / n) if size is None else size
-    small = size < 2.4  # narrow panels: smaller text, so that titles and ticks do not collide
-    fig = new_figure((size * n + 0.9, size + 0.45))
-    axes = fig.subplots(1, n, squeeze=False)[0]
+    size = min(3.2, (COLUMN_WIDTH - 0.35) / n) if size is None else size
+    fig = new_figure((size * n + 0.35, size + 0.95))
+    axes = fig.subplots(1, n, squeeze=False, sharey=True)[0]
+    hidden = None
     for i, (ax, h, room) in enumerate(zip(axes, hists, rooms)):
         im = ax.imshow(h.T, origin="lower", extent=(0, room.size, 0, room.size), cmap="viridis",
                        vmin=0, vmax=vmax, interpolation="nearest", zorder=0)
-        draw_room(ax, room, label_invisible=label_invisible)
-        if titles is not None:
-            ax.set_title(titles[i])
+        draw_room(ax, room)
+        hidden = _thin_walls(ax) or hidden
+        ax.set_title(titles[i] if titles is not None else room.name, fontsize=9)
+        ax.tick_params(labelsize=8)
+        ax.xaxis.label.set_fontsize(9)
+        ax.yaxis.label.set_fontsize(9)
         if i:
             ax.set_ylabel("")  # one y label for the row
-        if small:
-            ax.title.set_fontsize(9)
-            ax.tick_params(labelsize=8)
-            ax.xaxis.label.set_fontsize(9)
-            ax.yaxis.label.set_fontsize(9)
-    cb = fig.colorbar(im, ax=list(axes), shrink=0.85, pad=0.02, aspect=25)
-    cb.set_label("% of steps per bin", fontsize=9 if small else 10)
-    if small:
-        cb.ax.tick_params(labelsize=8)
+    cb = fig.colorbar(im, ax=list(axes), orientation="horizontal", shrink=0.6, aspect=40, pad=0.04)
+    cb.set_label("% of steps per bin", fontsize=9)
+    cb.ax.tick_params(labelsize=8)
+    if label_invisible and hidden is not None:
+        fig.legend([hidden], ["invisible\nwall"], loc="lower right", bbox_to_anchor=(1.0, 0.02), fontsize=8,
+                   frameon=False, handlelength=2.5)
     return fig
+
+
+def _thin_walls(ax):
+    """Thin the walls :func:`draw_room` drew on a map, so that they cover no bin; an invisible
+    wall becomes white dashes edged in black, which show on any colour of the map and in a
+    legend alike. Returns the last invisible wall's line (for a legend) or None."""
+    hidden = None
+    for line in ax.lines:
+        if line.get_path_effects():  # the invisible walls: draw_room outlines them
+            line.set_color("white")
+            line.set_linewidth(1.3)
+            line.set_path_effects([patheffects.Stroke(linewidth=2.6, foreground="black"), patheffects.Normal()])
+            hidden = line
+        else:
+            line.set_linewidth(1.6)
+    return hidden
 
 
 def action_figure(actions, title: str | None = None):
