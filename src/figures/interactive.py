@@ -266,8 +266,8 @@ LATENT_HEIGHT = 540
 """Height in px of :func:`latent_plotly` (its width follows the text column)."""
 
 
-SCENE_AXIS = dict(nticks=4, tickfont=dict(size=11), title_font=dict(size=13))
-"""Axes of the 3-D scenes of :func:`latent_plotly`: few ticks, text at least 11 px."""
+SCENE_AXIS = dict(nticks=4, tickfont=dict(size=12), title_font=dict(size=14))
+"""Axes of the 3-D scenes of :func:`latent_plotly`: few ticks, text of 12 px and more."""
 
 
 def latent_plotly(z, poses, title: str = "", max_points: int = MAX_LATENT_POINTS, seed: int = 0,
@@ -321,7 +321,7 @@ def latent_plotly(z, poses, title: str = "", max_points: int = MAX_LATENT_POINTS
                    y=1 - 32 / height, yref="container", yanchor="top"),
         # the camera a little farther out than plotly's default (1.25, 1.25, 1.25), so that the box
         # still fits when the column (and so the scene) is narrower than it is tall
-        # four ticks per axis at 11 px: the tick labels of z₂ and z₃ do not run into each other
+        # four ticks per axis at 12 px: the tick labels of z₂ and z₃ do not run into each other
         # where the two axes meet
         scene=dict(xaxis=dict(title="z₁", **SCENE_AXIS), yaxis=dict(title="z₂", **SCENE_AXIS),
                    zaxis=dict(title="z₃", **SCENE_AXIS), domain=dict(x=[0, 1], y=[0, 1]),
