@@ -114,3 +114,16 @@ def test_warp_figure_shows_the_models_field_for_a_turn_a_move_and_a_stop():
     assert len(lines) == 3 and all(np.allclose(y, f) for y, f in zip(lines, field))
     with pytest.raises(InputError, match="warp decoder"):
         warp_figure(PredictiveModel(ModelConfig()), traj, TrainConfig())
+
+
+@pytest.mark.parametrize("decoder, target", [("paint", "next"), ("paint", "delta"), ("warp", "next")])
+def test_every_decoder_pickles_and_predicts_the_same_after(decoder, target):
+    """A worker process sends its trained model back to the parent by pickling it (the
+    investigation's pool): every body must pickle, and predict the same once unpickled."""
+    import pickle
+
+    model = PredictiveModel(ModelConfig(decoder=decoder, target=target, state_dim=16)).eval()
+    images, actions = torch.rand(2, 15, 3, 256), torch.rand(2, 15, 2)
+    copy = pickle.loads(pickle.dumps(model))
+    with torch.no_grad():
+        torch.testing.assert_close(copy(images, actions), model(images, actions))

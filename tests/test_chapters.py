@@ -257,3 +257,31 @@ def test_solution_runs(path, i):
                           timeout=1800)
     assert done.returncode == 0, f"{path.name}, solution code {i + 1} failed:\n{done.stderr[-2000:]}"
     assert done.stdout.strip(), f"{path.name}, solution code {i + 1} prints nothing to compare with its answer"
+
+
+UNJUDGED = re.compile(r"\b(?:no (?:model|setting|rung) knows|(?:knows?|knew|learns?|learned) (?:the |where the )?"
+                      r"(?:invisible |hidden )?wall)\b", re.I)
+"""Words that say what a model knows of the wall. The behavioural test gives verdicts (passes,
+fails, cannot be judged, unclear: :mod:`src.measures.verdicts`); where its precondition fails it
+cannot judge, and "does not know" would claim what was not measured."""
+READER_FILES = [*PAGES, ROOT / "README.md", ROOT / "results" / "summary.md", ROOT / "results" / "invisible" / "summary.md"]
+
+
+def knowledge_claims(text: str) -> list[str]:
+    """The sentences of ``text`` that speak of what a model knows of the wall."""
+    sentences = re.split(r"(?<=[.!?])\s+", " ".join(text.split()))
+    return [s for s in sentences if UNJUDGED.search(s)]
+
+
+@pytest.mark.parametrize("path", READER_FILES, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_verdicts_in_one_vocabulary(path):
+    text = page_text(path) if path.parent == BOOK else path.read_text(encoding="utf-8")
+    found = knowledge_claims(text)
+    assert not found, f"{path.name} says what a model knows in place of a verdict: {found[0]!r}"
+
+
+def test_knowledge_claims_are_caught():
+    assert knowledge_claims("So it does not know the wall. Fine.") == ["So it does not know the wall."]
+    assert knowledge_claims("No label-free setting learns the wall.")
+    assert knowledge_claims("whether it knows the invisible wall")
+    assert not knowledge_claims("Its verdict: cannot be judged: precondition. The wall stops it.")

@@ -183,7 +183,7 @@ def test_the_chapters_tables_say_what_the_verdicts_say():
     assert ladder["told"]["seeds used"] == "0, 1, 2" and ladder["told"]["seeds dropped"] == "none"
     assert [r["windows"] for r in readings(rows, "told")] == ["free moves", "stops at the invisible wall",
                                                                "stops at a visible wall"]
-    assert error_against_copying(rows, ["told"])[0]["model / copying"] == "0.7 [0.7, 0.7]"
+    assert error_against_copying(rows, ["told"])[0]["model / copying"] == "0.7 ± 0.0"
     assert overview(blur_free_rows("10k-3d"))[0]["verdict"] == V.PASSES
     assert overview(blur_free_rows("10k-3d", knows=False))[0]["verdict"] == V.FAILS
 

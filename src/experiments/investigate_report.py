@@ -3,6 +3,8 @@
 invisible wall under the microscope")."""
 from __future__ import annotations
 
+import math
+
 from ..learning.config import TrainConfig
 from ..measures.stats import fmt, paired, select
 from ..measures.verdicts import (
@@ -99,7 +101,8 @@ def own_policy(rows, setting: str) -> str:
     """For a model trained on another policy than the random one: its readings on the random
     probe walk, beside the verdict on its own policy's walk."""
     iw = select(rows, setting=setting, room="invisible_wall", actions="real")
-    if not iw or not any(isinstance(r.get("random_cf_free"), (int, float)) for r in iw):
+    if not iw or not any(isinstance(r.get("random_cf_free"), (int, float)) and math.isfinite(r["random_cf_free"])
+                         for r in iw):
         return ""
     sm = select(rows, setting=setting, room="simple", actions="real")
     return (f" Read on its own policy's probe walk; on the random policy's probe walk its free moves read "

@@ -1,13 +1,15 @@
 """The investigation's results as table rows for the chapters "The invisible wall under the
 microscope" and "What would it take?": one dict per group, setting or rung, with
-``mean [lo, hi]`` cells over seeds and verdicts in words (``src.figures.display.table`` shows them).
+``mean ± h`` cells over seeds (:func:`src.figures.display.cell`, the 95 % t-interval's half-width)
+and verdicts in words (``src.figures.display.table`` shows them).
 
 Every verdict comes from :mod:`src.measures.verdicts`; nothing here decides anything.
 """
 from __future__ import annotations
 
 from ..learning.config import TrainConfig
-from ..measures.stats import fmt, select
+from ..figures.display import cell
+from ..measures.stats import select
 from ..measures.verdicts import improving_runs, wall_test
 from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, SETTINGS
 
@@ -27,13 +29,13 @@ def readings(rows, setting: str, actions: str = "real") -> list[dict]:
     for g, name in GROUP_NAMES.items():
         iw, sm = dict(setting=setting, room="invisible_wall", actions=actions), dict(setting=setting, room="simple",
                                                                                       actions=actions)
-        out.append({"windows": name, "windows used, invisible_wall": fmt(_values(rows, f"motion_used_{g}", **iw), 0),
-                    "windows used, simple": fmt(_values(rows, f"motion_used_{g}", **sm), 0),
-                    "motion fraction, invisible_wall": fmt(_values(rows, f"motion_{g}", **iw), 2),
-                    "motion fraction, simple": fmt(_values(rows, f"motion_{g}", **sm), 2),
-                    "blur-free, invisible_wall": fmt(_values(rows, f"cf_{g}", **iw), 2),
-                    "blur-free, simple": fmt(_values(rows, f"cf_{g}", **sm), 2),
-                    "perfect predictor": fmt(_values(rows, f"perfect_{g}", **iw), 2)})
+        out.append({"windows": name, "windows used, invisible_wall": cell(_values(rows, f"motion_used_{g}", **iw), 0),
+                    "windows used, simple": cell(_values(rows, f"motion_used_{g}", **sm), 0),
+                    "motion fraction, invisible_wall": cell(_values(rows, f"motion_{g}", **iw), 2),
+                    "motion fraction, simple": cell(_values(rows, f"motion_{g}", **sm), 2),
+                    "blur-free, invisible_wall": cell(_values(rows, f"cf_{g}", **iw), 2),
+                    "blur-free, simple": cell(_values(rows, f"cf_{g}", **sm), 2),
+                    "perfect predictor": cell(_values(rows, f"perfect_{g}", **iw), 2)})
     return out
 
 
@@ -44,9 +46,9 @@ def error_against_copying(rows, settings, actions: str = "real") -> list[dict]:
     for s in settings:
         f = dict(setting=s, room="invisible_wall", actions=actions)
         if select(rows, **f):
-            out.append({"setting": s, "model's MSE on free moves": fmt(_values(rows, "pred_mse_free", **f), 4),
-                        "copying o_{n-1}": fmt(_values(rows, "copy_mse_free", **f), 4),
-                        "model / copying": fmt([a / b for a, b in zip(_values(rows, "pred_mse_free", **f),
+            out.append({"setting": s, "model's MSE on free moves": cell(_values(rows, "pred_mse_free", **f), 4),
+                        "copying o_{n-1}": cell(_values(rows, "copy_mse_free", **f), 4),
+                        "model / copying": cell([a / b for a, b in zip(_values(rows, "pred_mse_free", **f),
                                                                       _values(rows, "copy_mse_free", **f))], 1)})
     return out
 
@@ -65,12 +67,12 @@ def verdict_row(rows, setting: str, actions: str = "real") -> dict:
     dropped = [f"{room} {s}" for room, seeds in t["dropped"].items() for s in seeds]
     improving = [f"{r['room']} {r['seed']}" for r in improving_runs(select(rows, actions=actions), setting)]
     return {"setting": setting,
-            "free moves, invisible_wall": fmt(tw["invisible_wall"]["cf"], 2),
-            "free moves, simple": fmt(tw["simple"]["cf"], 2),
-            "ratio, invisible_wall": fmt(k["iw"], 2), "ratio, simple": fmt(k["simple"], 2),
-            "ratio, perfect": fmt(k["perfect"], 2),
-            "iw - halfway (the rule)": fmt(k["d"], 2),
-            "secondary: iw - simple": fmt(k["vs_simple"], 2),
+            "free moves, invisible_wall": cell(tw["invisible_wall"]["cf"], 2),
+            "free moves, simple": cell(tw["simple"]["cf"], 2),
+            "ratio, invisible_wall": cell(k["iw"], 2), "ratio, simple": cell(k["simple"], 2),
+            "ratio, perfect": cell(k["perfect"], 2),
+            "iw - halfway (the rule)": cell(k["d"], 2),
+            "secondary: iw - simple": cell(k["vs_simple"], 2),
             "verdict": t["verdict"] or "not run",
             "seeds used": _seeds(k["seeds"]), "seeds dropped": ", ".join(dropped) or "none",
             "still improving": ", ".join(improving) or "none"}
@@ -95,7 +97,7 @@ def ladder_rows(rows, rungs=None) -> list[dict]:
             continue
         labels = "privileged" if TrainConfig(**{**LADDER, **SETTINGS}.get(s, {})).privileged else "label-free"
         out.append({"rung": s, "labels": labels, **verdict_row(rows, s),
-                    "R² of x, y from z": f"{fmt(_values(iw, 'r2_x_knn'), 2)}, {fmt(_values(iw, 'r2_y_knn'), 2)}"})
+                    "R² of x, y from z": f"{cell(_values(iw, 'r2_x_knn'), 2)}, {cell(_values(iw, 'r2_y_knn'), 2)}"})
     return out
 
 
@@ -112,10 +114,10 @@ def share_rows(shares, setting: str = "10k-3d") -> list[dict]:
     for g, name in SHARE_NAMES.items():
         sel = select(shares, group=g)
         if sel:
-            out.append({"windows ending in": name, "share of windows, %": fmt([100 * r["windows"] for r in sel], 1),
-                        "share of the loss, %": fmt([100 * r["loss"] for r in sel], 1),
+            out.append({"windows ending in": name, "share of windows, %": cell([100 * r["windows"] for r in sel], 1),
+                        "share of the loss, %": cell([100 * r["loss"] for r in sel], 1),
                         "'no move' there would change the loss by, %":
-                            fmt([-100 * r["stopped"] for r in sel], 2) if "stopped" in sel[0] and g.startswith("stop")
+                            cell([-100 * r["stopped"] for r in sel], 2) if "stopped" in sel[0] and g.startswith("stop")
                             else ""})
     return out
 
@@ -127,10 +129,10 @@ def count_rows(counts, policy: str = "random") -> list[dict]:
     for L in COUNT_LENGTHS:
         sel = select(counts, policy=policy, steps=L)
         if sel and "stops_middle" in sel[0]:
-            out.append({"steps": f"{L:,}", "crossings": fmt(_values(sel, "crossings"), 1),
-                        "stops at the invisible wall": fmt(_values(sel, "stops_middle"), 0),
-                        "slides along it": fmt([r["blocked_middle"] - r["stops_middle"] for r in sel], 0),
-                        "windows ending in a stop, %": fmt([100 * r["windows_ending_in_stop"] / r["windows"]
+            out.append({"steps": f"{L:,}", "crossings": cell(_values(sel, "crossings"), 1),
+                        "stops at the invisible wall": cell(_values(sel, "stops_middle"), 0),
+                        "slides along it": cell([r["blocked_middle"] - r["stops_middle"] for r in sel], 0),
+                        "windows ending in a stop, %": cell([100 * r["windows_ending_in_stop"] / r["windows"]
                                                             for r in sel], 1)})
     return out
 

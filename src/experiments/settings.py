@@ -49,8 +49,8 @@ the decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, a
 convergence. :data:`ATTRIBUTION` takes the bundle apart."""
 FIT_40 = dict(skip=True, weighting="moves", epochs=40)
 """The fitted bundle as first trained, for 40 epochs (12 at 100,000 steps) and no early stop:
-the panoramic fitted rungs were not trained again to convergence (the CPU went to the warp
-ladder); their tables flag the runs that were still improving."""
+pose-fit and the panoramic fitted rungs were not trained again to convergence (the CPU went to
+the warp ladder); their tables flag the runs that were still improving."""
 LADDER = {
     "told": dict(LADDER_BASE, stop_input=True),
     "told-change": dict(LADDER_BASE, stop_input=True, weighting="change"),
@@ -58,7 +58,7 @@ LADDER = {
     "pose": dict(LADDER_BASE, pose_input=True),
     "pose-bumps": dict(LADDER_BASE, pose_input=True, weighting="bumps"),
     "pose-deep": dict(LADDER_BASE, pose_input=True, head=64),
-    "pose-fit": dict(LADDER_BASE, pose_input=True, **FIT),
+    "pose-fit": dict(LADDER_BASE, pose_input=True, **FIT_40),
     "pose-fit-bumps": dict(LADDER_BASE, pose_input=True, **dict(FIT, weighting="moves-bumps")),
     "panoramic": dict(LADDER_BASE, fov=360.0),
     "panoramic-runs-100k": dict(LADDER_BASE, fov=360.0, policy="runs", steps=100_000, epochs=EPOCHS[100_000]),
@@ -148,8 +148,8 @@ DESCRIBE = {
     "told": "LADDER 1, privileged: told the answer, one extra input per step that is 1 where the move was stopped by the middle wall",
     "told-change": "LADDER 1 with rung 7's loss: told the answer, each window's loss divided by the change it saw",
     "told-fit": "LADDER 1, fitted: told the answer, a decoder that sees the last image, moves weigh 10x, trained to convergence",
-    "pose-fit": "LADDER 2, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x, trained to convergence",
-    "pose-fit-bumps": "LADDER 3, fitted: as pose-fit, and a stop at the middle wall weighs 20 times a move",
+    "pose-fit": "LADDER 2, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x, 40 epochs",
+    "pose-fit-bumps": "LADDER 3, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x and a stop at the middle wall 20x, trained to convergence",
     "panoramic-fit": "LADDER 5, fitted, label-free: the panoramic camera, a decoder that sees the last image, moves weigh 10x, 40 epochs",
     "panoramic-fit-100k": "LADDER 6, fitted, label-free: as panoramic-fit with 100,000 steps (12 epochs)",
     "skip": "the fitted bundle's first part alone, label-free: a decoder that sees the last image (rung 0 otherwise)",

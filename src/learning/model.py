@@ -130,11 +130,17 @@ class Decoder(nn.Module):
                 layers.append(nn.ELU())
             c_in = c
         self.deconv = nn.Sequential(*layers)
-        self.squash = (torch.sigmoid if cfg.target == "next" else torch.tanh) if squash else (lambda x: x)
+        self.squash = (torch.sigmoid if cfg.target == "next" else torch.tanh) if squash else _unchanged
 
     def forward(self, z):  # z: (B, state_dim), or (B, head) after an MLP head
         h = nn.functional.elu(self.fc(z)).view(-1, *self.shape)  # (B, C_last, L)
         return self.squash(self.deconv(h))  # (B, out_channels, R)
+
+
+def _unchanged(x):
+    """The warp decoder's trunk outputs a raw field (no squashing); a named function, not a
+    lambda, so that a model pickles (a worker process sends its trained model back)."""
+    return x
 
 
 def warp_image(image, field, circular: bool):
