@@ -259,11 +259,12 @@ def test_solution_runs(path, i):
     assert done.stdout.strip(), f"{path.name}, solution code {i + 1} prints nothing to compare with its answer"
 
 
-UNJUDGED = re.compile(r"\b(?:no (?:model|setting|rung) knows|(?:knows?|knew|learns?|learned) (?:the |where the )?"
-                      r"(?:invisible |hidden )?wall)\b", re.I)
-"""Words that say what a model knows of the wall. The behavioural test gives verdicts (passes,
-fails, cannot be judged, unclear: :mod:`src.measures.verdicts`); where its precondition fails it
-cannot judge, and "does not know" would claim what was not measured."""
+UNJUDGED = re.compile(r"\b(?:(?:does|do|did|can)(?:n't| ?not) (?:know|learn)|no (?:label-free )?(?:model|setting|rung)\b"
+                      r"[^.;]{0,120}?\b(?:knows|learns))\b[^.;]{0,20}?\bwall", re.I)
+"""Words that deny a model knowledge of the wall ("does not know the wall", "no setting ... learns
+the wall"). The behavioural test gives verdicts (passes, fails, cannot be judged, unclear:
+:mod:`src.measures.verdicts`); where its precondition fails it cannot judge, and "does not know"
+would claim what was not measured."""
 READER_FILES = [*PAGES, ROOT / "README.md", ROOT / "results" / "summary.md", ROOT / "results" / "invisible" / "summary.md"]
 
 
@@ -283,5 +284,8 @@ def test_verdicts_in_one_vocabulary(path):
 def test_knowledge_claims_are_caught():
     assert knowledge_claims("So it does not know the wall. Fine.") == ["So it does not know the wall."]
     assert knowledge_claims("No label-free setting learns the wall.")
-    assert knowledge_claims("whether it knows the invisible wall")
+    assert knowledge_claims("No label-free setting we tried, at up to 100,000 steps, learns the invisible wall.")
+    assert knowledge_claims("the model does not learn the wall even on its own windows")
     assert not knowledge_claims("Its verdict: cannot be judged: precondition. The wall stops it.")
+    assert not knowledge_claims("Does the forward model learn the invisible wall? The model cannot know that "
+                                "the view is about to slide.")

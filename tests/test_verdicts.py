@@ -231,3 +231,20 @@ def test_the_prize_at_its_edges():
     assert V.prize(few, "r", label_free=True)["verdict"] == V.too_few_seeds(2)
     blind = [dict(r, cf_free=0.1) if r["room"] == "simple" else r for r in real]
     assert V.prize(blind + held + control_rows([-0.42] * 3, "shuffled"), "r", True)["verdict"] == V.NO_PRECONDITION
+
+
+def test_the_prize_outcome_and_the_rungs_not_run():
+    """The summary's prize line names the label-free setting that wins (rule and controls), or
+    says none does with each label-free setting's verdict; privileged rungs never count."""
+    from src.experiments.investigate_report import not_run, prize_outcome
+
+    def with_controls(setting):  # shuffled and zero models that predict no motion: the effect needs the actions
+        rows = blur_free_rows(setting)
+        return rows + [dict(r, actions=c, cf_middle=0.0, cf_free=0.0) for c in ("shuffled", "zero") for r in rows]
+
+    rows = blur_free_rows("warp-told") + blur_free_rows("30k-16d", free=0.1) + blur_free_rows("warp", knows=False)
+    text = prize_outcome(rows)
+    assert text.startswith("**The prize:** not won") and "warp-told" not in text
+    assert f"{V.NO_PRECONDITION}: 30k-16d" in text and f"{V.FAILS}: warp" in text
+    assert prize_outcome(rows + with_controls("warp-sticky")).startswith("**The prize:** won by warp-sticky")
+    assert not_run(rows, ["warp", "warp-texture", "30k-16d"]) == ["warp-texture"]

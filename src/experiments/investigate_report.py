@@ -27,6 +27,7 @@ from .settings import (
     INVESTIGATION,
     LADDER,
     PROBE_SEED,
+    PRIZE_REPLICATION,
     PROBE_STEPS,
     REPLICATIONS,
     SETTINGS,
@@ -163,6 +164,30 @@ TABLE_KEYS = ("best_val", "motion_middle", "motion_outer", "motion_free", "cf_mi
               "copy_mse_middle", "wall_index", "rho_geo_minus_euclid", "r2_x_knn", "r2_y_knn")
 
 
+def not_run(rows, settings) -> list[str]:
+    """The settings of ``settings`` with no run read (real actions): planned, never trained."""
+    return [s for s in settings if not select(rows, setting=s, actions="real")]
+
+
+def prize_outcome(rows) -> str:
+    """The prize's outcome over every label-free setting that was run (:func:`src.measures.verdicts.prize`):
+    which setting wins it, or that none does and why (each setting's verdict as a rung)."""
+    verdicts = {}
+    for s in SETTINGS:
+        if select(rows, setting=s, room="invisible_wall", actions="real") and not TrainConfig(**SETTINGS[s]).privileged:
+            verdicts[s] = prize(rows, s, label_free=True)
+    won = [s for s, p in verdicts.items() if p["verdict"] == PASSES]
+    if won:
+        return (f"**The prize:** won by {', '.join(won)} on seeds 0-2 (the rule, and its shuffled and zero controls); "
+                f"its pre-registered replication on seeds {PRIZE_REPLICATION[0]}-{PRIZE_REPLICATION[1]} decides.")
+    by = {}
+    for s, p in verdicts.items():
+        by.setdefault(p["passes"], []).append(s)
+    return ("**The prize:** not won. No label-free setting passes the rule, so there is no effect for the controls "
+            "and the pre-registered replication to test. The label-free settings as rungs: "
+            + "; ".join(f"{v}: {', '.join(ss)}" for v, ss in by.items()) + ".")
+
+
 def loss_at_stake(share_rows, setting: str = "10k-3d") -> list[str]:
     """Where the training loss of ``setting``'s invisible_wall models lies, one line per group of windows."""
     names = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
@@ -223,12 +248,21 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
                   "the last image, moves weighted 10x, training to convergence), alone, together and in pairs: which "
                   "one makes a model predict moves (the precondition)?", ""]
         lines += [f"- {r}" for r in parts] + [""]
+    missing = not_run(rows, ATTRIBUTION)
+    if rungs and missing:
+        lines += [f"**The fitted bundle taken apart:** not trained: {', '.join(missing)} (the CPU's time went to the "
+                  "warp ladder first).", ""]
     warp = ladder(rows, tuple(WARP))
     if warp:
         lines += ["## The warp ladder", "",
                   "The ladder again on a body that predicts moves: the warp decoder moves the last image by a 1-D "
                   "displacement field instead of painting the next one. Same rule, same probe walks.", ""]
         lines += [f"- {r}" for r in warp] + [""]
+        missing = not_run(rows, WARP)
+        if missing:
+            lines += [f"Not trained (a 2-core CPU; the rungs above came first): {', '.join(missing)}.", ""]
+    if rungs or warp:
+        lines += [prize_outcome(rows), ""]
     lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
               "|" + "---|" * (3 + len(TABLE_KEYS))]
     for setting in list(SETTINGS):
@@ -251,4 +285,4 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
     return "\n".join(lines)
 
 
-__all__ = ["findings", "summary_markdown", "TABLE_KEYS"]
+__all__ = ["findings", "summary_markdown", "not_run", "prize_outcome", "TABLE_KEYS"]
