@@ -248,3 +248,14 @@ def test_the_prize_outcome_and_the_rungs_not_run():
     assert f"{V.NO_PRECONDITION}: 30k-16d" in text and f"{V.FAILS}: warp" in text
     assert prize_outcome(rows + with_controls("warp-sticky")).startswith("**The prize:** won by warp-sticky")
     assert not_run(rows, ["warp", "warp-texture", "30k-16d"]) == ["warp-texture"]
+
+
+def test_the_tables_name_dropped_and_improving_seeds_by_room():
+    from src.experiments.investigate_tables import verdict_row
+
+    rows = [dict(r, cf_free=0.0) if (r["room"], r["seed"]) in {("invisible_wall", 1), ("simple", 2)} else r
+            for r in blur_free_rows("told")]
+    rows = [dict(r, best_epoch=14, epochs_run=14, stopped="epochs") if r["seed"] == 0 else r for r in rows]
+    row = verdict_row(rows, "told")
+    assert row["seeds dropped"] == "invisible_wall 1; simple 2" and row["seeds used"] == "0"
+    assert row["still improving"] == "invisible_wall 0; simple 0"

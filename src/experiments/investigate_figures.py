@@ -135,7 +135,8 @@ def draw(out: Path, rows, count_rows, cov_rows) -> None:
     if any(select(rows, setting=f"{n}k-{d}d") for n in (10, 30, 100) for d in (3, 16)):
         save(scale_figure(rows), "scale.png")
     save(ladder_figure(rows) if rows else None, "ladder.png")
-    save(ladder_figure(rows, ("30k-16d",) + tuple(ATTRIBUTION)) if rows else None, "attribution.png")
+    if any(select(rows, setting=s) for s in ATTRIBUTION):   # not drawn for rung 0 alone
+        save(ladder_figure(rows, ("30k-16d",) + tuple(ATTRIBUTION)), "attribution.png")
     save(ladder_figure(rows, tuple(WARP)) if rows else None, "warp.png")
     if cov_rows:
         save(coverage_figure([collect(room, 10_000, 0) for room in ("simple", "invisible_wall")], bins=20,

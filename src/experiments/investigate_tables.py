@@ -57,6 +57,12 @@ def _seeds(seeds) -> str:
     return ", ".join(str(s) for s in seeds) if seeds else "none"
 
 
+def _by_room(seeds: dict) -> str:
+    """Seeds per room as one short cell: 'invisible_wall 0, 1; simple 2' ('none' for none)."""
+    parts = [f"{room} {', '.join(str(s) for s in ss)}" for room, ss in seeds.items() if ss]
+    return "; ".join(parts) or "none"
+
+
 def verdict_row(rows, setting: str, actions: str = "real") -> dict:
     """The blur-free verdict of one setting as table cells (:func:`src.measures.verdicts.wall_test`):
     the precondition on each twin (its free-move reading), the stop-to-free ratios, the
@@ -64,8 +70,11 @@ def verdict_row(rows, setting: str, actions: str = "real") -> dict:
     improving when training ended."""
     t = wall_test(rows, setting, actions)
     tw, k = t["precondition"]["twins"], t["rule"]
-    dropped = [f"{room} {s}" for room, seeds in t["dropped"].items() for s in seeds]
-    improving = [f"{r['room']} {r['seed']}" for r in improving_runs(select(rows, actions=actions), setting)]
+    dropped = _by_room(t["dropped"])
+    improving = {}
+    for r in improving_runs(select(rows, actions=actions), setting):
+        improving.setdefault(r["room"], []).append(r["seed"])
+    improving = _by_room(improving)
     return {"setting": setting,
             "free moves, invisible_wall": cell(tw["invisible_wall"]["cf"], 2),
             "free moves, simple": cell(tw["simple"]["cf"], 2),
@@ -74,8 +83,7 @@ def verdict_row(rows, setting: str, actions: str = "real") -> dict:
             "iw - halfway (the rule)": cell(k["d"], 2),
             "secondary: iw - simple": cell(k["vs_simple"], 2),
             "verdict": t["verdict"] or "not run",
-            "seeds used": _seeds(k["seeds"]), "seeds dropped": ", ".join(dropped) or "none",
-            "still improving": ", ".join(improving) or "none"}
+            "seeds used": _seeds(k["seeds"]), "seeds dropped": dropped, "still improving": improving}
 
 
 def overview(rows, settings=None) -> list[dict]:
