@@ -706,3 +706,31 @@ return {screen: window.innerHeight, bullets: bullets, figure: bottom(art.querySe
     limit = 2 * where["screen"]
     for part in ("figure", "start", "list"):
         assert where[part] <= limit, f"the front page's {part} ends at {where[part]} px, below two screens ({limit} px): {where}"
+
+
+@pytest.mark.slow
+def test_interval_cells_stay_on_one_line_on_a_phone(webdriver_chromium, server):
+    """At 390 px a number cell such as "0.58 ± 0.17" is one line (its table scrolls in its own
+    box instead; book.css), on the page with the most of them."""
+    driver = webdriver_chromium
+    _viewport(driver, PHONE, 900, mobile=True)
+    try:
+        driver.get(f"{server}/book/ladder.html")
+        driver.execute_async_script(_SETTLE_JS)
+        cells = driver.execute_script(r"""
+return Array.from(document.querySelectorAll('article table td')).filter(td => td.textContent.includes('±'))
+  .filter(td => td.getClientRects().length > 0)   // laid out (a folded table is not)
+  .map(td => {   // the cell's own lines of text, not its row's height
+    const tops = new Set(), walker = document.createTreeWalker(td, NodeFilter.SHOW_TEXT);
+    for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+      if (!node.textContent.trim()) continue;
+      const range = document.createRange(); range.selectNodeContents(node);
+      for (const r of range.getClientRects()) if (r.width > 0) tops.add(Math.round(r.top));
+    }
+    return {text: td.textContent.trim(), lines: tops.size};
+  });""")
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+    assert len(cells) > 20, cells
+    broken = [c for c in cells if c["lines"] > 1]
+    assert not broken, f"{len(broken)} interval cells wrap at {PHONE} px, e.g. {broken[:3]}"

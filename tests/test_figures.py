@@ -476,13 +476,3 @@ def test_layer_shapes_records_every_layer_and_removes_its_hooks():
     assert shapes[-1]["output shape"] == "(2, 3, 256)" and "ELU" not in {s["type"] for s in shapes}
     assert all(not m._forward_hooks for m in model.modules())
 
-
-def test_an_interval_cell_never_wraps_inside_in_the_book():
-    """In the page's Markdown "0.58 ± 0.17" is joined by no-break spaces (a phone's narrow column
-    broke it into three lines); its plain text, which nbval compares, keeps plain spaces."""
-    t = D.table([{"setting": "a", "free moves": D.cell([0.5, 0.6, 0.64]), "what": "a ± sign alone"}],
-                index="setting", name="tbl-test", caption="c")
-    row = t._repr_markdown_().splitlines()[5]
-    assert row == "| a | 0.58\u00a0±\u00a00.18 | a ± sign alone |"
-    assert "0.58 ± 0.18" in repr(t)
-    assert t._repr_markdown_().splitlines()[4] == "| :--- | ---: | :--- |"   # still a number column

@@ -25,7 +25,6 @@ WIDTH = 76
 
 _NEGATIVE_ZERO = re.compile(r"(?<![\w.])-(?=0(?:\.0+)?(?![\d.]))")  # "-0.00", "-0", not "-0.01"
 _SYMBOL = re.compile(r"(?<![\w$\\])o_(?:\{([^{}$]*)\}|(\d+|n)(?![\w]))")  # o_{n-1}, o_14, o_n
-_INTERVAL = re.compile(r"(?<=\d) ± (?=\d)")
 _NUMERIC = re.compile(r"^[-+]?[\d,]*\.?\d+(%|x)?( ± [\d,]*\.?\d+%?)?$")
 
 
@@ -110,7 +109,6 @@ class Table:
 
         def md(text: str) -> str:
             text = _SYMBOL.sub(lambda m: f"$o_{{{m.group(1) or m.group(2)}}}$", text)
-            text = _INTERVAL.sub("\u00a0±\u00a0", text)  # "0.58 ± 0.17" never wraps inside (a phone's column)
             return text.replace("|", r"\|")
 
         right = [all(_NUMERIC.match(r[i]) or r[i] in ("", "n/a") for r in rows) and any(r[i] for r in rows)
