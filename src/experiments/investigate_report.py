@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 
-from ..learning.config import TrainConfig
 from ..measures.stats import fmt, paired, select
 from ..measures.verdicts import (
     CLAIM,
@@ -26,12 +25,13 @@ from .settings import (
     DESCRIBE,
     INVESTIGATION,
     LADDER,
-    PROBE_SEED,
     PRIZE_REPLICATION,
+    PROBE_SEED,
     PROBE_STEPS,
     REPLICATIONS,
     SETTINGS,
     WARP,
+    privileged,
 )
 
 
@@ -149,7 +149,7 @@ def ladder(rows, rungs=None) -> list[str]:
                 f"{', '.join(str(s) for s in sorted({r['seed'] for r in iw}))})." + blur_free(rows, setting)
                 + f" Localisation (kNN R² of x, y): {fmt([r['r2_x_knn'] for r in iw], 2)}, "
                 f"{fmt([r['r2_y_knn'] for r in iw], 2)}.")
-        label_free = not TrainConfig(**SETTINGS.get(setting, {})).privileged
+        label_free = not privileged(setting)
         p = prize(rows, setting, label_free=label_free)
         for c, d in p["controls"].items():
             if d:
@@ -174,7 +174,7 @@ def prize_outcome(rows) -> str:
     which setting wins it, or that none does and why (each setting's verdict as a rung)."""
     verdicts = {}
     for s in SETTINGS:
-        if select(rows, setting=s, room="invisible_wall", actions="real") and not TrainConfig(**SETTINGS[s]).privileged:
+        if select(rows, setting=s, room="invisible_wall", actions="real") and not privileged(s):
             verdicts[s] = prize(rows, s, label_free=True)
     won = [s for s, p in verdicts.items() if p["verdict"] == PASSES]
     if won:

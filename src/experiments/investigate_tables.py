@@ -7,11 +7,10 @@ Every verdict comes from :mod:`src.measures.verdicts`; nothing here decides anyt
 """
 from __future__ import annotations
 
-from ..learning.config import TrainConfig
 from ..figures.display import cell
 from ..measures.stats import select
 from ..measures.verdicts import improving_runs, wall_test
-from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, SETTINGS
+from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, privileged
 
 GROUP_NAMES = {"free": "free moves", "middle": "stops at the invisible wall", "outer": "stops at a visible wall"}
 SHARE_NAMES = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
@@ -57,10 +56,12 @@ def _seeds(seeds) -> str:
     return ", ".join(str(s) for s in seeds) if seeds else "none"
 
 
-def _by_room(seeds: dict) -> str:
-    """Seeds per room as one short cell: 'invisible_wall 0, 1; simple 2' ('none' for none)."""
-    parts = [f"{room} {', '.join(str(s) for s in ss)}" for room, ss in seeds.items() if ss]
-    return "; ".join(parts) or "none"
+def _by_room(runs) -> str:
+    """(room, seed) pairs as one short cell: 'invisible_wall 0, 1; simple 2' ('none' for none)."""
+    seeds = {}
+    for room, s in runs:
+        seeds.setdefault(room, []).append(str(s))
+    return "; ".join(f"{room} {', '.join(ss)}" for room, ss in seeds.items()) or "none"
 
 
 def verdict_row(rows, setting: str, actions: str = "real") -> dict:
@@ -70,11 +71,8 @@ def verdict_row(rows, setting: str, actions: str = "real") -> dict:
     improving when training ended."""
     t = wall_test(rows, setting, actions)
     tw, k = t["precondition"]["twins"], t["rule"]
-    dropped = _by_room(t["dropped"])
-    improving = {}
-    for r in improving_runs(select(rows, actions=actions), setting):
-        improving.setdefault(r["room"], []).append(r["seed"])
-    improving = _by_room(improving)
+    dropped = _by_room((room, s) for room, seeds in t["dropped"].items() for s in seeds)
+    improving = _by_room((r["room"], r["seed"]) for r in improving_runs(select(rows, actions=actions), setting))
     return {"setting": setting,
             "free moves, invisible_wall": cell(tw["invisible_wall"]["cf"], 2),
             "free moves, simple": cell(tw["simple"]["cf"], 2),
@@ -103,7 +101,7 @@ def ladder_rows(rows, rungs=None) -> list[dict]:
         iw = select(rows, setting=s, room="invisible_wall", actions="real")
         if not iw:
             continue
-        labels = "privileged" if TrainConfig(**{**LADDER, **SETTINGS}.get(s, {})).privileged else "label-free"
+        labels = "privileged" if privileged(s) else "label-free"
         out.append({"rung": s, "labels": labels, **verdict_row(rows, s),
                     "R² of x, y from z": f"{cell(_values(iw, 'r2_x_knn'), 2)}, {cell(_values(iw, 'r2_y_knn'), 2)}"})
     return out
