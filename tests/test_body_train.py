@@ -98,3 +98,17 @@ def test_a_curious_policy_is_a_training_policy():
     assert a.meta["explore"]["model"]["decoder"] == "warp" and a.meta["explore"]["model"]["extra_dim"] == 0
     run = train(c, a)
     assert run.history["train_windows"] > 0 and np.isfinite(run.history["best_val"])
+
+
+def test_a_run_records_the_stops_its_walk_met():
+    """history["walk_stops"] counts the training walk's stops as src.measures.probe.signal_counts
+    does (the report's stops per 10,000 steps); a wrong count or a missing key fails here."""
+    from src.measures.probe import signal_counts
+
+    c = tiny(room="invisible_wall", steps=2000)
+    traj = collect_for(c)
+    counts = signal_counts(traj, "invisible_wall")[0]
+    run = train(c, traj)
+    assert counts["stops_middle"] > 0
+    assert run.history["walk_stops"] == {"steps": 2000, "middle": counts["stops_middle"],
+                                         "outer": counts["stops_outer"]}

@@ -259,3 +259,19 @@ def test_the_tables_name_dropped_and_improving_seeds_by_room():
     row = verdict_row(rows, "told")
     assert row["seeds dropped"] == "invisible_wall 1; simple 2" and row["seeds used"] == "0"
     assert row["still improving"] == "invisible_wall 0; simple 0"
+
+
+def test_a_curious_rung_s_walk_is_read_against_the_random_walk():
+    """The summary's walk reading: stops at the invisible wall per 10,000 steps of a rung's
+    training walk, only for a rung of another policy than the random one."""
+    from src.experiments.investigate_report import stops_per_10k, walk_reading
+
+    def walked(setting, stops):
+        return [dict(r, walk_steps=30_000, walk_stops_middle=stops + r["seed"]) if r["room"] == "invisible_wall" else r
+                for r in blur_free_rows(setting)]
+
+    rows = walked("warp", 600) + walked("warp-surprise", 1200)
+    assert stops_per_10k(rows, "warp-surprise") == pytest.approx([400.0, 400 + 1 / 3, 400 + 2 / 3])
+    text = walk_reading(rows, "warp-surprise")
+    assert "400.3" in text and "`warp`: 200.3" in text
+    assert walk_reading(rows, "warp") == "" and walk_reading(blur_free_rows("warp-runs"), "warp-runs") == ""

@@ -41,8 +41,9 @@ import numpy as np
 from ..errors import InputError, write_json, write_text
 from ..learning.config import RunOptions, TrainConfig
 from ..learning.data import CONDITIONS
+from ..learning.explore import FORMS
 from ..learning.runs import find_run, run_name, save_run
-from ..learning.train import collect_for, train
+from ..learning.train import collect_for, train, walk_stops
 from ..measures.metrics import all_metrics
 from ..measures.probe import loss_shares, match_occupancy, occupancy, signal_counts
 from ..measures.stats import select
@@ -68,8 +69,7 @@ from .settings import (
 from .tables import merge_rows, read_csv, write_csv
 
 PARTS = ("counts", "scale", "variants", "coverage", "ladder", "attribution", "warp", "shares")
-SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit", "warp",
-                  "warp-told", "warp-sticky", "warp-panoramic", "warp-pose", "warp-100k")
+SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit") + tuple(WARP)
 """Where the loss lies is measured on the paper's setting and on every rung the chapters argue
 from (the invisible_wall models)."""
 PROBE_VERSION = 3
@@ -206,14 +206,32 @@ def finished_rows(a: InvestigateArgs) -> list[dict]:
     rows = []
     for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder", "attribution", "warp"],
                                                                 conditions=list(CONDITIONS))):
-        path = run_folder(a, label, run_config(a, overrides, room, actions, seed)) / "probe.json"
+        config = run_config(a, overrides, room, actions, seed)
+        path = run_folder(a, label, config) / "probe.json"
         if path.is_file():
             row = json.loads(path.read_text())
             if row.pop("probe_version", None) != PROBE_VERSION:
                 continue
             row.pop("identity", None)
+            if label in WARP and room == "invisible_wall":
+                row.update(_walk_fields(path.parent, config))
             rows.append(row)
     return rows
+
+
+def _walk_fields(folder: Path, config: TrainConfig) -> dict:
+    """``walk_steps`` and ``walk_stops_middle`` of a run's training walk (its history's
+    ``walk_stops``, :func:`src.learning.train.walk_stops`). A run trained before the history kept
+    them on a walk that its config fixes (not a curious one) gets them now, written once into its
+    ``history.json``; a curious walk's are known only from its history."""
+    hist_path = folder / "history.json"
+    history = json.loads(hist_path.read_text())
+    if "walk_stops" not in history:
+        if config.policy in FORMS:
+            return {}
+        history["walk_stops"] = walk_stops(collect_for(config), config.room)
+        write_json(hist_path, history)
+    return {"walk_steps": history["walk_stops"]["steps"], "walk_stops_middle": history["walk_stops"]["middle"]}
 
 
 # --- the parts that need no training ------------------------------------------------------
@@ -260,9 +278,10 @@ def coverage(a: InvestigateArgs, rows: list[dict]) -> list[dict]:
 
 
 def shares(a: InvestigateArgs) -> list[dict]:
-    """Where the training loss of the paper's invisible_wall models lies (:func:`src.measures.probe.loss_shares`)."""
+    """Where the training loss of the invisible_wall models of :data:`SHARE_SETTINGS` lies (only
+    ``--settings`` when given; :func:`src.measures.probe.loss_shares`)."""
     out = []
-    for label in SHARE_SETTINGS:
+    for label in (s for s in SHARE_SETTINGS if not a.settings or s in a.settings):
         for s in seed_range(a):
             config = run_config(a, SETTINGS[label], "invisible_wall", "real", s)
             folder = run_folder(a, label, config)

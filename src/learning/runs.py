@@ -47,6 +47,8 @@ HISTORY = {
     "train_windows": "training windows (the first two thirds of the walk)",
     "val_windows": "validation windows (the last third)",
     "bump_windows": "with weighting='bumps' only: training windows whose last move the middle wall stopped",
+    "walk_stops": "what the walk trained on met, counted from the simulator's labels after training (no "
+                  "learner reads it): 'steps', and the stops at the middle wall ('middle') and at the others ('outer')",
 }
 """The keys of :attr:`Run.history` (``history.json``), with what each holds."""
 LATENTS = {

@@ -142,6 +142,15 @@ def bump_windows(traj: Trajectory, room, starts, n: int) -> np.ndarray:
     return outcomes(traj, np.asarray(starts) + n - 2, room)["stop_middle"].astype(np.float32)
 
 
+def walk_stops(traj: Trajectory, room) -> dict:
+    """What a walk met, counted from the simulator's labels (``src.world.moves``) after training,
+    for the report only (no learner reads it): ``steps``, and the stops at the middle wall
+    (``middle``) and at the other walls (``outer``). A curious walk is the agent's own, so its
+    stops are known only here."""
+    o = outcomes(traj, np.arange(len(traj) - 1), room)
+    return {"steps": len(traj), "middle": int(o["stop_middle"].sum()), "outer": int(o["stop_outer"].sum())}
+
+
 def train(config: TrainConfig, trajectory: Trajectory | None = None, options: RunOptions | None = None) -> Run:
     """Train one predictive model and return its :class:`~src.learning.runs.Run`.
 
@@ -270,7 +279,8 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     history.update(epochs_run=epochs_run, patience=config.patience, min_delta=config.min_delta,
                    stopped="patience" if config.patience and epochs_run - last_better >= config.patience else "epochs")
     history.update(best_val=best, best_epoch=best_epoch, seconds=time.perf_counter() - t_start,
-                   n_parameters=model.n_parameters(), train_windows=len(train_starts), val_windows=len(val_starts))
+                   n_parameters=model.n_parameters(), train_windows=len(train_starts), val_windows=len(val_starts),
+                   walk_stops=walk_stops(traj, room))
     latents = _latents(model, obs, act, traj, val_starts, config)
     run = Run(config, model, history, latents)
     if options.out:
@@ -317,5 +327,5 @@ def cli_train(args: TrainArgs) -> None:
 
 
 __all__ = ["train", "TrainConfig", "RunOptions", "BUMP_WEIGHT", "CHANGE_FLOOR", "CHANGED", "MOVE_WEIGHT", "collect_for", "inputs_for",
-           "lr_factor", "validation_latents", "pick_device", "load_matching", "check_matching", "bump_windows",
+           "lr_factor", "validation_latents", "pick_device", "load_matching", "check_matching", "bump_windows", "walk_stops",
            "cli_train"]
