@@ -273,5 +273,5 @@ def test_a_curious_rung_s_walk_is_read_against_the_random_walk():
     rows = walked("warp", 600) + walked("warp-surprise", 1200)
     assert stops_per_10k(rows, "warp-surprise") == pytest.approx([400.0, 400 + 1 / 3, 400 + 2 / 3])
     text = walk_reading(rows, "warp-surprise")
-    assert "400.3" in text and "`warp`: 200.3" in text
+    assert "walk: 400 [" in text and "`warp`: 200 [" in text
     assert walk_reading(rows, "warp") == "" and walk_reading(blur_free_rows("warp-runs"), "warp-runs") == ""

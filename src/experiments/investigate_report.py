@@ -19,6 +19,7 @@ from ..measures.verdicts import (
     wall_specific,
     wall_test,
 )
+from .investigate_tables import stops_per_10k
 from .settings import (
     ATTRIBUTION,
     COUNT_LENGTHS,
@@ -161,21 +162,13 @@ def ladder(rows, rungs=None) -> list[str]:
     return out
 
 
-def stops_per_10k(rows, setting: str) -> list[float]:
-    """Per seed, the stops at the invisible wall per 10,000 steps of the walk that ``setting``'s
-    invisible_wall model trained on (``walk_stops_middle``; empty where no row has it)."""
-    sel = select(rows, setting=setting, room="invisible_wall", actions="real")
-    return [1e4 * r["walk_stops_middle"] / r["walk_steps"] for r in sel
-            if isinstance(r.get("walk_steps"), (int, float)) and r["walk_steps"] == r["walk_steps"]]
-
-
 def walk_reading(rows, setting: str, baseline: str = "warp") -> str:
     """For a rung that walks by another policy than the random one: how often its training walk
     stopped at the invisible wall, against the random policy's walk of ``baseline``."""
     if SETTINGS[setting].get("policy", "random") == "random" or not stops_per_10k(rows, setting):
         return ""
-    return (f" Stops at the invisible wall per 10,000 steps of its training walk: {fmt(stops_per_10k(rows, setting), 1)}"
-            f" (the random policy's walk, `{baseline}`: {fmt(stops_per_10k(rows, baseline), 1)}).")
+    return (f" Stops at the invisible wall per 10,000 steps of its training walk: {fmt(stops_per_10k(rows, setting), 0)}"
+            f" (the random policy's walk, `{baseline}`: {fmt(stops_per_10k(rows, baseline), 0)}).")
 
 
 TABLE_KEYS = ("best_val", "motion_middle", "motion_outer", "motion_free", "cf_middle", "cf_free", "pred_mse_middle",
@@ -303,4 +296,4 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
     return "\n".join(lines)
 
 
-__all__ = ["findings", "summary_markdown", "not_run", "prize_outcome", "stops_per_10k", "walk_reading", "TABLE_KEYS"]
+__all__ = ["findings", "summary_markdown", "not_run", "prize_outcome", "walk_reading", "TABLE_KEYS"]

@@ -128,6 +128,28 @@ def share_rows(shares, setting: str = "10k-3d") -> list[dict]:
     return out
 
 
+def stops_per_10k(rows, setting: str) -> list[float]:
+    """Per seed, the stops at the invisible wall per 10,000 steps of the walk that ``setting``'s
+    invisible_wall model trained on (``walk_stops_middle``; empty where no row has it)."""
+    sel = select(rows, setting=setting, room="invisible_wall", actions="real")
+    return [1e4 * r["walk_stops_middle"] / r["walk_steps"] for r in sel
+            if isinstance(r.get("walk_steps"), (int, float)) and r["walk_steps"] == r["walk_steps"]]
+
+
+def stake_rows(rows, shares, settings) -> list[dict]:
+    """Per rung of ``settings`` with loss shares: what its training gave the invisible wall: the
+    stops at it per 10,000 steps of the walk, the share of the training windows that end in one
+    and the share of the training loss they carry (percent)."""
+    out = []
+    for s in settings:
+        sel = select(shares, setting=s, group="stop_middle")
+        if sel:
+            out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops_per_10k(rows, s), 0),
+                        "share of windows, %": cell([100 * r["windows"] for r in sel], 1),
+                        "share of the loss, %": cell([100 * r["loss"] for r in sel], 2)})
+    return out
+
+
 def count_rows(counts, policy: str = "random") -> list[dict]:
     """Evidence of the invisible wall in the walk of each length, one per seed (the walk a model
     of that length trains on; stops as :mod:`src.world.moves` defines them)."""
@@ -143,5 +165,5 @@ def count_rows(counts, policy: str = "random") -> list[dict]:
     return out
 
 
-__all__ = ["readings", "error_against_copying", "verdict_row", "overview", "ladder_rows", "describe", "share_rows", "count_rows",
+__all__ = ["readings", "error_against_copying", "verdict_row", "overview", "ladder_rows", "describe", "share_rows", "count_rows", "stops_per_10k", "stake_rows",
            "GROUP_NAMES", "SHARE_NAMES"]
