@@ -213,3 +213,17 @@ def test_the_loss_shares_of_a_model_blind_to_walls(hand, config):
     assert shares["free"]["loss"] == shares["turn"]["loss"] == 0.0
     assert shares["stop_middle"]["loss"] + shares["stop_outer"]["loss"] + shares["slide"]["loss"] == pytest.approx(1.0)
     assert shares["stop_middle"]["loss"] > 0.1 and shares["stop_middle"]["stopped"] > 0
+
+
+def test_the_loss_share_as_training_weighs_it():
+    """weighted_share by hand: moves weigh 10, a stop at the middle wall 20 more with bumps."""
+    from src.measures.probe import weighted_share
+
+    loss = dict(stop_middle=0.01, stop_outer=0.02, free=0.07, slide=0.0, turn=0.9)
+    assert weighted_share(loss, "uniform") == pytest.approx(0.01)
+    assert weighted_share(loss, "moves") == pytest.approx(0.1 / 1.9)
+    assert weighted_share(loss, "bumps") == pytest.approx(0.2 / 1.19)
+    assert weighted_share(loss, "moves-bumps") == pytest.approx(2.0 / 3.8)
+    assert weighted_share(loss, "moves", "turn") == pytest.approx(0.9 / 1.9)
+    assert weighted_share(loss, "moves", value=0.005) == pytest.approx(0.05 / 1.9)
+    assert np.isnan(weighted_share(loss, "surprise"))

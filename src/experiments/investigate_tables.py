@@ -8,9 +8,10 @@ Every verdict comes from :mod:`src.measures.verdicts`; nothing here decides anyt
 from __future__ import annotations
 
 from ..figures.display import cell
+from ..measures.probe import weighted_share
 from ..measures.stats import select
 from ..measures.verdicts import improving_runs, wall_test
-from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, privileged
+from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, SETTINGS, privileged
 
 GROUP_NAMES = {"free": "free moves", "middle": "stops at the invisible wall", "outer": "stops at a visible wall"}
 SHARE_NAMES = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
@@ -138,15 +139,27 @@ def stops_per_10k(rows, setting: str) -> list[float]:
 
 def stake_rows(rows, shares, settings) -> list[dict]:
     """Per rung of ``settings`` with loss shares: what its training gave the invisible wall: the
-    stops at it per 10,000 steps of the walk, the share of the training windows that end in one
-    and the share of the training loss they carry (percent)."""
+    stops at it per 10,000 steps of the walk, the share of the training windows that end in one,
+    the share of the trained model's summed error they carry, that share as training weighs the
+    windows (:func:`src.measures.probe.weighted_share`), and how much the model's own prediction
+    with v = 0 there would change the weighted loss (what knowing the wall is worth to it);
+    percent, over seeds."""
     out = []
     for s in settings:
         sel = select(shares, setting=s, group="stop_middle")
-        if sel:
-            out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops_per_10k(rows, s), 0),
-                        "share of windows, %": cell([100 * r["windows"] for r in sel], 1),
-                        "share of the loss, %": cell([100 * r["loss"] for r in sel], 2)})
+        if not sel:
+            continue
+        weighting = SETTINGS[s].get("weighting", "uniform")
+        weighted, saved = [], []
+        for r in sel:   # one row per seed: its stops' shares, weighed against its other groups
+            loss = {g["group"]: g["loss"] for g in select(shares, setting=s, seed=r["seed"])}
+            weighted.append(100 * weighted_share(loss, weighting))
+            saved.append(-100 * weighted_share(loss, weighting, value=r["stopped"]))
+        out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops_per_10k(rows, s), 0),
+                    "share of windows, %": cell([100 * r["windows"] for r in sel], 1),
+                    "share of the error, %": cell([100 * r["loss"] for r in sel], 2),
+                    "share of the weighted loss, %": cell(weighted, 2),
+                    "'no move' there would change the weighted loss by, %": cell(saved, 2)})
     return out
 
 

@@ -40,7 +40,7 @@ from ..errors import InputError
 from ..learning.data import V_COLUMN, WINDOW, extra_inputs, twin_columns, window_starts
 from ..learning.inference import predict
 from ..learning.step import evaluate
-from ..learning.train import inputs_for
+from ..learning.train import BUMP_WEIGHT, MOVE_WEIGHT, inputs_for
 from ..world.camera import cast, render
 from ..world.moves import STOPPED, middle_walls, outcomes
 from ..world.physics import RADIUS
@@ -227,6 +227,27 @@ def loss_shares(model, traj: Trajectory, config, starts=None) -> dict:
     return out
 
 
+def weighted_share(loss: dict, weighting: str, group: str = "stop_middle", value: float | None = None) -> float:
+    """The share of ``group`` in the loss as training weighs it, from the unweighted shares
+    ``loss[g]`` of :func:`loss_shares` (its ``loss`` cells, one per :data:`SHARE_GROUPS` group);
+    ``value``: another share of the unweighted total that lies in ``group`` (such as its
+    ``stopped`` cell), weighed the same way (default: ``loss[group]``).
+    The move groups (stops, free moves, slides) and the turns split the windows between them, and
+    a weighting gives each group one weight w_g (``moves``: 10 on every move group; ``bumps``: 20
+    on the stops at the middle wall; ``moves-bumps``: both, 200 on those stops), so
+
+        weighted share of g = w_g loss_g / sum_h w_h loss_h   (w_g value / ... with ``value``).
+
+    NaN for a weighting whose weights vary within a group (``surprise``, ``change``)."""
+    moves = weighting in ("moves", "moves-bumps")
+    if weighting not in ("uniform", "moves", "bumps", "moves-bumps"):
+        return float("nan")
+    w = {g: (MOVE_WEIGHT if moves and g != "turn" else 1.0) for g in SHARE_GROUPS}
+    if weighting in ("bumps", "moves-bumps"):
+        w["stop_middle"] *= BUMP_WEIGHT
+    return w[group] * (loss[group] if value is None else value) / sum(w[g] * loss[g] for g in SHARE_GROUPS)
+
+
 def occupancy(poses, bins: int = 10, size: float = 200.0) -> np.ndarray:
     """Normalised x-y histogram (bins, bins) of poses."""
     h, _, _ = np.histogram2d(poses[:, 0], poses[:, 1], bins=bins, range=[[0, size], [0, size]])
@@ -254,5 +275,5 @@ def match_occupancy(poses, target_poses, bins: int = 10, size: float = 200.0, se
     return idx, float(tgt[src == 0].sum())
 
 
-__all__ = ["GROUPS", "MIN_MOTION", "READINGS", "SHARE_GROUPS", "signal_counts", "probe_groups",
+__all__ = ["GROUPS", "MIN_MOTION", "READINGS", "SHARE_GROUPS", "signal_counts", "probe_groups", "weighted_share",
            "commanded_poses", "motion_fraction", "behavioural_test", "loss_shares", "occupancy", "match_occupancy"]
