@@ -279,14 +279,18 @@ def test_a_curious_rung_s_walk_is_read_against_the_random_walk():
 
 def test_the_stake_table_weighs_the_stops_as_training_did():
     """stake_rows: stops per 10,000 steps, the share of windows and error, and the shares as the
-    rung's weighting (warp: moves 10x) weighs them; a rung with no shares has no row."""
+    rung's weighting (warp: moves 10x) weighs them; a rung with neither shares nor walk counts has
+    no row, one with walk counts alone has empty share cells."""
     from src.experiments.investigate_tables import stake_rows
 
     rows = [dict(r, walk_steps=10_000, walk_stops_middle=100) for r in blur_free_rows("warp")]
     loss = dict(stop_middle=0.01, stop_outer=0.02, free=0.07, slide=0.0, turn=0.9)
     shares = [dict(setting="warp", seed=s, group=g, windows=0.02 if g == "stop_middle" else 0.2, loss=v,
                    stopped=0.001 if g.startswith("stop") else float("nan")) for s in range(3) for g, v in loss.items()]
-    (row,) = stake_rows(rows, shares, ["warp", "warp-told"])
+    walked = [dict(r, walk_steps=20_000, walk_stops_middle=100) for r in blur_free_rows("warp-surprise")]
+    row, curious = stake_rows(rows + walked, shares, ["warp", "warp-told", "warp-surprise"])
+    assert curious["rung"] == "warp-surprise" and curious["stops at the invisible wall per 10,000 steps"] == "50 ± 0"
+    assert curious["share of windows, %"] == ""
     assert row["stops at the invisible wall per 10,000 steps"] == "100 ± 0"
     assert row["share of windows, %"] == "2.0 ± 0.0" and row["share of the error, %"] == "1.00 ± 0.00"
     assert row["share of the weighted loss, %"] == f"{100 * 0.1 / 1.9:.2f} ± 0.00"

@@ -137,17 +137,26 @@ def stops_per_10k(rows, setting: str) -> list[float]:
             if isinstance(r.get("walk_steps"), (int, float)) and r["walk_steps"] == r["walk_steps"]]
 
 
+STAKE_SHARES = ("share of windows, %", "share of the error, %", "share of the weighted loss, %",
+                "'no move' there would change the weighted loss by, %")
+"""The loss-share columns of :func:`stake_rows`."""
+
+
 def stake_rows(rows, shares, settings) -> list[dict]:
-    """Per rung of ``settings`` with loss shares: what its training gave the invisible wall: the
+    """Per rung of ``settings`` with loss shares or walk counts: what its training gave the invisible wall: the
     stops at it per 10,000 steps of the walk, the share of the training windows that end in one,
     the share of the trained model's summed error they carry, that share as training weighs the
     windows (:func:`src.measures.probe.weighted_share`), and how much the model's own prediction
     with v = 0 there would change the weighted loss (what knowing the wall is worth to it);
-    percent, over seeds."""
+    percent, over seeds. A rung whose shares were not measured (a curious walk must be walked
+    again for them) has its walk's cell and empty share cells."""
     out = []
     for s in settings:
         sel = select(shares, setting=s, group="stop_middle")
         if not sel:
+            if stops_per_10k(rows, s):
+                out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops_per_10k(rows, s), 0),
+                            **dict.fromkeys(STAKE_SHARES, "")})
             continue
         weighting = SETTINGS[s].get("weighting", "uniform")
         weighted, saved = [], []
@@ -155,11 +164,10 @@ def stake_rows(rows, shares, settings) -> list[dict]:
             loss = {g["group"]: g["loss"] for g in select(shares, setting=s, seed=r["seed"])}
             weighted.append(100 * weighted_share(loss, weighting))
             saved.append(-100 * weighted_share(loss, weighting, value=r["stopped"]))
+        cells = (cell([100 * r["windows"] for r in sel], 1), cell([100 * r["loss"] for r in sel], 2),
+                 cell(weighted, 2), cell(saved, 2))
         out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops_per_10k(rows, s), 0),
-                    "share of windows, %": cell([100 * r["windows"] for r in sel], 1),
-                    "share of the error, %": cell([100 * r["loss"] for r in sel], 2),
-                    "share of the weighted loss, %": cell(weighted, 2),
-                    "'no move' there would change the weighted loss by, %": cell(saved, 2)})
+                    **dict(zip(STAKE_SHARES, cells))})
     return out
 
 
