@@ -264,7 +264,8 @@ def test_the_tables_name_dropped_and_improving_seeds_by_room():
 def test_a_curious_rung_s_walk_is_read_against_the_random_walk():
     """The summary's walk reading: stops at the invisible wall per 10,000 steps of a rung's
     training walk, only for a rung of another policy than the random one."""
-    from src.experiments.investigate_report import stops_per_10k, walk_reading
+    from src.experiments.investigate_report import walk_reading
+    from src.experiments.investigate_tables import stops_per_10k
 
     def walked(setting, stops):
         return [dict(r, walk_steps=30_000, walk_stops_middle=stops + r["seed"]) if r["room"] == "invisible_wall" else r

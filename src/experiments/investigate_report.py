@@ -165,9 +165,10 @@ def ladder(rows, rungs=None) -> list[str]:
 def walk_reading(rows, setting: str, baseline: str = "warp") -> str:
     """For a rung that walks by another policy than the random one: how often its training walk
     stopped at the invisible wall, against the random policy's walk of ``baseline``."""
-    if SETTINGS[setting].get("policy", "random") == "random" or not stops_per_10k(rows, setting):
+    stops = stops_per_10k(rows, setting)
+    if SETTINGS[setting].get("policy", "random") == "random" or not stops:
         return ""
-    return (f" Stops at the invisible wall per 10,000 steps of its training walk: {fmt(stops_per_10k(rows, setting), 0)}"
+    return (f" Stops at the invisible wall per 10,000 steps of its training walk: {fmt(stops, 0)}"
             f" (the random policy's walk, `{baseline}`: {fmt(stops_per_10k(rows, baseline), 0)}).")
 
 

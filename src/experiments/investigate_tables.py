@@ -152,21 +152,20 @@ def stake_rows(rows, shares, settings) -> list[dict]:
     again for them) has its walk's cell and empty share cells."""
     out = []
     for s in settings:
-        sel = select(shares, setting=s, group="stop_middle")
-        if not sel:
-            if stops_per_10k(rows, s):
-                out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops_per_10k(rows, s), 0),
-                            **dict.fromkeys(STAKE_SHARES, "")})
+        sel, stops = select(shares, setting=s, group="stop_middle"), stops_per_10k(rows, s)
+        if not (sel or stops):
             continue
-        weighting = SETTINGS[s].get("weighting", "uniform")
-        weighted, saved = [], []
-        for r in sel:   # one row per seed: its stops' shares, weighed against its other groups
-            loss = {g["group"]: g["loss"] for g in select(shares, setting=s, seed=r["seed"])}
-            weighted.append(100 * weighted_share(loss, weighting))
-            saved.append(-100 * weighted_share(loss, weighting, value=r["stopped"]))
-        cells = (cell([100 * r["windows"] for r in sel], 1), cell([100 * r["loss"] for r in sel], 2),
-                 cell(weighted, 2), cell(saved, 2))
-        out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops_per_10k(rows, s), 0),
+        cells = ("",) * len(STAKE_SHARES)
+        if sel:
+            weighting = SETTINGS[s].get("weighting", "uniform")
+            weighted, saved = [], []
+            for r in sel:   # one row per seed: its stops' shares, weighed against its other groups
+                loss = {g["group"]: g["loss"] for g in select(shares, setting=s, seed=r["seed"])}
+                weighted.append(100 * weighted_share(loss, weighting))
+                saved.append(-100 * weighted_share(loss, weighting, value=r["stopped"]))
+            cells = (cell([100 * r["windows"] for r in sel], 1), cell([100 * r["loss"] for r in sel], 2),
+                     cell(weighted, 2), cell(saved, 2))
+        out.append({"rung": s, "stops at the invisible wall per 10,000 steps": cell(stops, 0),
                     **dict(zip(STAKE_SHARES, cells))})
     return out
 

@@ -117,14 +117,6 @@ replicates when :func:`src.measures.verdicts.replicated_cf` passes on those seed
 INVESTIGATION = {**SCALE, **VARIANTS, **POSITIVE}
 """The investigation's own settings (experience, capacity, variants, positive controls), before the ladders."""
 SETTINGS = {**INVESTIGATION, **LADDER, **ATTRIBUTION, **WARP}
-
-
-def privileged(setting: str) -> bool:
-    """Does a run of ``setting`` read a label no learner has (``TrainConfig.privileged``: the
-    stop flag, the pose, the bump weights)? A name not in :data:`SETTINGS` is rung 0's."""
-    from ..learning.config import TrainConfig  # here, so that the settings load without torch
-
-    return TrainConfig(**SETTINGS.get(setting, {})).privileged
 """Every setting, in the order of the summary."""
 PRIORITY = tuple(LADDER) + tuple(ATTRIBUTION) + tuple(WARP) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
             "100k-16d", "30k-16d", "long-window", "fog", "fog-runs", "privileged-bumps",
@@ -188,3 +180,11 @@ DESCRIBE = {
     "panoramic-change": "LADDER 7, label-free: the panoramic camera, each window's loss divided by the change it saw",
     "panoramic-head": "LADDER 7, label-free: the panoramic camera and a head that predicts whether the image will change",
 }
+
+
+def privileged(setting: str) -> bool:
+    """Does a run of ``setting`` read a label no learner has (``TrainConfig.privileged``: the
+    stop flag, the pose, the bump weights)? A name not in :data:`SETTINGS` is rung 0's."""
+    from ..learning.config import TrainConfig  # here, so that the settings load without torch
+
+    return TrainConfig(**SETTINGS.get(setting, {})).privileged
