@@ -304,7 +304,7 @@ def test_history_and_latents_keys_are_documented(walk600):
     shipped = src.load_run(SHIPPED / "runs" / "wall-real-2")
     for history in (run.history, shipped.history):
         assert set(history) <= set(HISTORY), set(history) - set(HISTORY)
-    assert set(HISTORY) - set(run.history) <= {"bump_windows"}
+    assert set(HISTORY) - set(run.history) <= {"bump_windows", "val_rollout", "best_val_rollout"}
     assert set(run.latents) == set(shipped.latents) == set(LATENTS)
     doc = inspect.getdoc(src.Run)
     assert all(f"``{k}``" in doc for k in (*HISTORY, *LATENTS))

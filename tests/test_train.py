@@ -241,10 +241,10 @@ def test_every_rung_trains_on_a_tiny_budget(rung, tmp_path):
     cfg = replace(TrainConfig(**RUNGS[rung]), steps=600, epochs=1, threads=1, head=min(RUNGS[rung].get("head", 0), 8))
     run = train(cfg, options=RunOptions(out=str(tmp_path / rung)))
     back = load_run(tmp_path / rung)
-    assert back.config == cfg and back.model.cfg.extra_dim == 1 * cfg.stop_input + 4 * cfg.pose_input
+    assert back.config == cfg and back.model.cfg.extra_dim == cfg.model_config().extra_dim
     traj = src.collect(cfg.room, 600, 0, policy="random" if cfg.policy not in ("random", "runs") else cfg.policy,
                        fov=cfg.fov_rad, sticky=cfg.sticky, texture=cfg.texture)
-    extras = extra_inputs(traj, cfg.room, cfg.stop_input, cfg.pose_input)
+    extras = cfg.extra_inputs(traj)
     p = predict(back.model, traj, [100, 200], cfg.actions, cfg.seed, extras=extras)
     np.testing.assert_allclose(p, predict(run, traj, [100, 200]), atol=1e-6)   # a Run brings its own extras
     assert p.shape == (2, 3, 256)

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, write_json, write_text
+from ..learning.checkpoint import checkpoint_path
 from ..learning.config import RunOptions, TrainConfig
 from ..learning.data import CONDITIONS
 from ..learning.explore import FORMS
@@ -56,6 +57,7 @@ from .investigate_report import summary_markdown
 from .runner import run_many
 from .settings import (
     ATTRIBUTION,
+    BETWEEN,
     COUNT_LENGTHS,
     LADDER,
     POSITIVE,
@@ -63,13 +65,14 @@ from .settings import (
     PROBE_STEPS,
     SCALE,
     SETTINGS,
+    TWIN_OVERRIDES,
     VARIANTS,
     WARP,
 )
 from .tables import merge_rows, read_csv, write_csv
 
-PARTS = ("counts", "scale", "variants", "coverage", "ladder", "attribution", "warp", "shares")
-SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit") + tuple(WARP)
+PARTS = ("counts", "scale", "variants", "coverage", "ladder", "attribution", "warp", "between", "shares")
+SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit") + tuple(WARP) + tuple(BETWEEN)
 """Where the loss lies is measured on the paper's setting and on every rung the chapters argue
 from (the invisible_wall models)."""
 PROBE_VERSION = 3
@@ -119,7 +122,7 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
                 for room in ("invisible_wall", "simple"):
                     for c in ("real", "shuffled", "zero"):
                         out.append((label, dict(o), room, c, s))
-        for part, group in (("ladder", LADDER), ("attribution", ATTRIBUTION), ("warp", WARP)):
+        for part, group in (("ladder", LADDER), ("attribution", ATTRIBUTION), ("warp", WARP), ("between", BETWEEN)):
             if part not in a.parts:
                 continue
             for label, o in group.items():
@@ -136,9 +139,12 @@ def tasks(a: InvestigateArgs) -> list[tuple[str, dict, str, str, int]]:
     return out
 
 
-def run_config(a: InvestigateArgs, overrides, room, actions, seed) -> TrainConfig:
+def run_config(a: InvestigateArgs, overrides, room, actions, seed, label: str | None = None) -> TrainConfig:
+    """The config of one run: the setting's ``overrides`` (and its :data:`TWIN_OVERRIDES` for ``room``
+    when ``label`` names the setting) on the investigation's defaults."""
     kw = dict(epochs=40, steps=10_000)
     kw.update(overrides)
+    kw.update(TWIN_OVERRIDES.get(label, {}).get(room, {}))
     if a.smoke:
         kw.update(epochs=1, steps=600 * max(1, kw["steps"] // 10_000) if kw["steps"] <= 30_000 else 1_200)
         kw.update(head=min(kw.get("head", 0), 8))
@@ -152,8 +158,8 @@ def run_folder(a: InvestigateArgs, label, config: TrainConfig) -> Path:
 def compute(task) -> dict:
     """In a worker: train the run on ``device`` (unless the parent found it on disk) and measure
     it. The model comes back on the CPU, so that a GPU worker's result loads anywhere."""
-    label, config, found, probe_steps, device, old = task
-    run = found or train(config, options=RunOptions(device=device))
+    label, config, found, probe_steps, device, old, checkpoint = task
+    run = found or train(config, options=RunOptions(device=device, checkpoint=checkpoint))
     row = upgrade(label, run, old, probe_steps) if old is not None else measure(label, run, probe_steps)
     run.model.cpu()
     return {"row": row, "run": None if found else run}
@@ -175,7 +181,7 @@ def run_all(a: InvestigateArgs, client=None) -> None:
     todo, names = [], []
     order = sorted(tasks(a), key=lambda t: (PRIORITY.index(t[0]) if t[0] in PRIORITY else len(PRIORITY), t[4]))
     for label, overrides, room, actions, seed in order:
-        config = run_config(a, overrides, room, actions, seed)
+        config = run_config(a, overrides, room, actions, seed, label)
         folder = run_folder(a, label, config)
         stored = stored_probe(folder, config)
         if stored is not None and stored.get("probe_version") == PROBE_VERSION:
@@ -183,7 +189,7 @@ def run_all(a: InvestigateArgs, client=None) -> None:
         candidates = ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]
         found = find_run(config, candidates)
         old = stored if found is not None and stored is not None and stored.get("probe_version") == 2 else None
-        todo.append((label, config, found, a.probe_steps, a.device, old))
+        todo.append((label, config, found, a.probe_steps, a.device, old, str(checkpoint_path(folder))))
         names.append(f"{label}/{run_name(room, actions, seed)}")
 
     def write(task, result):
@@ -191,6 +197,7 @@ def run_all(a: InvestigateArgs, client=None) -> None:
         folder = run_folder(a, label, config)
         if result["run"] is not None:
             save_run(result["run"], folder, overwrite=True)
+            checkpoint_path(folder).unlink(missing_ok=True)   # the folder now holds what the run kept
         row = dict(result["row"], source=str(result["run"].out if result["run"] is not None else task[2].out))
         row["identity"] = config.identity()
         row["probe_version"] = PROBE_VERSION
@@ -204,16 +211,16 @@ def run_all(a: InvestigateArgs, client=None) -> None:
 def finished_rows(a: InvestigateArgs) -> list[dict]:
     """The probe rows of every finished run of the full plan (all settings), in plan order."""
     rows = []
-    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder", "attribution", "warp"],
+    for label, overrides, room, actions, seed in tasks(replace(a, settings=[], parts=["scale", "variants", "ladder", "attribution", "warp", "between"],
                                                                 conditions=list(CONDITIONS))):
-        config = run_config(a, overrides, room, actions, seed)
+        config = run_config(a, overrides, room, actions, seed, label)
         path = run_folder(a, label, config) / "probe.json"
         if path.is_file():
             row = json.loads(path.read_text())
             if row.pop("probe_version", None) != PROBE_VERSION:
                 continue
             row.pop("identity", None)
-            if label in WARP and room == "invisible_wall":
+            if (label in WARP or label in BETWEEN) and room == "invisible_wall":
                 row.update(_walk_fields(path.parent, config))
             rows.append(row)
     return rows
@@ -283,7 +290,7 @@ def shares(a: InvestigateArgs) -> list[dict]:
     out = []
     for label in (s for s in SHARE_SETTINGS if not a.settings or s in a.settings):
         for s in seed_range(a):
-            config = run_config(a, SETTINGS[label], "invisible_wall", "real", s)
+            config = run_config(a, SETTINGS[label], "invisible_wall", "real", s, label)
             folder = run_folder(a, label, config)
             run = find_run(config, ([Path(a.reuse) / "runs" / run_name("invisible_wall", "real", s)] if a.reuse else [])
                            + [folder])

@@ -43,6 +43,8 @@ CONVERGE = dict(epochs=60, patience=6)
 loss by more than 0.1 %, within at most 60 epochs (30,000 steps; :data:`CONVERGE_100K` at
 100,000). A run that reaches the bound still improving is flagged in every table."""
 CONVERGE_100K = dict(epochs=30, patience=4)
+CONVERGE_300K = dict(epochs=15, patience=3)
+"""At 300,000 steps an epoch is ten 30,000-step epochs' worth of updates: at most 15 epochs, patience 3."""
 FIT = dict(skip=True, weighting="moves", **CONVERGE)
 """What lets the model predict part of each forward move (found on the ladder's first rungs):
 the decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, and training to
@@ -110,15 +112,43 @@ rung 0 (label-free), told the answer (the sanity ceiling: it must pass), the lab
 embodiments that raise the wall's stake (sticky walls, the panoramic camera, both), the
 privileged pose rungs, textured walls, forward runs, 100,000 steps, open-loop prediction with
 forward runs, and curious exploration (surprise-driven persistence, ensemble disagreement)."""
+STAKE_BODY = dict(WARP_BASE, sticky=True, fov=360.0)
+"""The warp body where knowing the wall is worth most (``warp-sticky-panoramic``: sticky walls and the
+panoramic camera); the rungs between the told answer and the pose are built on it."""
+BETWEEN = {
+    "warp-sp-pose": dict(STAKE_BODY, pose_input=True),
+    "warp-sp-clearance": dict(STAKE_BODY, clearance_input=True),
+    "warp-sp-pose-deep": dict(STAKE_BODY, pose_input=True, head=64),
+    "warp-sp-pose-fourier": dict(STAKE_BODY, pose_input=True, pose_encoding="fourier"),
+    "warp-sp-pose-100k": dict(STAKE_BODY, pose_input=True, steps=100_000, **CONVERGE_100K),
+    "warp-sp-pose-300k": dict(STAKE_BODY, pose_input=True, steps=300_000, **CONVERGE_300K),
+    "warp-sp-100k": dict(STAKE_BODY, steps=100_000, **CONVERGE_100K),
+    "warp-sp-300k": dict(STAKE_BODY, steps=300_000, **CONVERGE_300K),
+}
+"""Between the told answer and the pose, on :data:`STAKE_BODY` (``sp``: sticky walls, panoramic camera),
+each privileged but the label-free ``warp-sp-100k`` and ``warp-sp-300k``, every input computed in the
+model's own room as the stop flag is: the pose (``warp-sp-pose``); the *clearance ahead* (how far the
+body can travel along its heading before it touches a wall: a number, not the outcome, which the model
+must still compare with v); the pose through a deeper head (a two-layer MLP of 64 units between the
+state and the decoder); the pose as Fourier features; and how much experience the pose rung needs
+(30,000, 100,000 and 300,000 steps), with the label-free rung at the same lengths beside it."""
+EXPERIENCE = {"pose": ("warp-sp-pose", "warp-sp-pose-100k", "warp-sp-pose-300k"),
+              "label-free": ("warp-sticky-panoramic", "warp-sp-100k", "warp-sp-300k")}
+"""The experience series of :data:`BETWEEN`: the same body at 30,000, 100,000 and 300,000 steps."""
+TWIN_OVERRIDES = {"warp-pose-bumps": {"simple": dict(bump_room="invisible_wall")}}
+"""Overrides of one twin only: ``warp-pose-bumps``' ``simple`` model weighs the windows whose last move
+would have been a stop at ``invisible_wall``'s middle wall (each move replayed from its pose there), so
+that both twins are trained under the same weighting (without it the ``simple`` twin, whose room has no
+middle wall, would be ``warp-pose``'s very model)."""
 PRIZE_REPLICATION = (20, 25)
 """Pre-registered before any warp rung was trained: if a label-free setting wins the prize on
 seeds 0-2 (:func:`src.measures.verdicts.prize`), it is trained again on seeds 20-25 alone and
 replicates when :func:`src.measures.verdicts.replicated_cf` passes on those seeds."""
 INVESTIGATION = {**SCALE, **VARIANTS, **POSITIVE}
 """The investigation's own settings (experience, capacity, variants, positive controls), before the ladders."""
-SETTINGS = {**INVESTIGATION, **LADDER, **ATTRIBUTION, **WARP}
+SETTINGS = {**INVESTIGATION, **LADDER, **ATTRIBUTION, **WARP, **BETWEEN}
 """Every setting, in the order of the summary."""
-PRIORITY = tuple(LADDER) + tuple(ATTRIBUTION) + tuple(WARP) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
+PRIORITY = tuple(LADDER) + tuple(ATTRIBUTION) + tuple(WARP) + tuple(BETWEEN) + ("10k-3d", "100k-3d", "runs-policy", "delta-target", "surprise-loss", "30k-3d", "10k-16d",
             "100k-16d", "30k-16d", "long-window", "fog", "fog-runs", "privileged-bumps",
             "privileged-bumps-16d", "wide-code", "privileged-bumps-wide", "privileged-bumps-fog-runs")
 """The order in which settings are run."""
@@ -172,6 +202,14 @@ DESCRIBE = {
     "warp-rollout-runs": "WARP, label-free: open-loop prediction of 4 images, with forward runs",
     "warp-surprise": "WARP, label-free: curious exploration by surprise-driven persistence",
     "warp-disagreement": "WARP, label-free: curious exploration by ensemble disagreement",
+    "warp-sp-pose": "WARP, privileged: sticky walls, the panoramic camera and the true pose of every input frame",
+    "warp-sp-clearance": "WARP, privileged: sticky walls, the panoramic camera and the clearance ahead of every input frame (how far the body can travel before it touches a wall)",
+    "warp-sp-pose-deep": "WARP, privileged: as warp-sp-pose, with a two-layer MLP (64 units) between the state and the decoder",
+    "warp-sp-pose-fourier": "WARP, privileged: as warp-sp-pose, the pose written as Fourier features",
+    "warp-sp-pose-100k": "WARP, privileged: as warp-sp-pose, 100,000 steps (at most 30 epochs)",
+    "warp-sp-pose-300k": "WARP, privileged: as warp-sp-pose, 300,000 steps (at most 15 epochs)",
+    "warp-sp-100k": "WARP, label-free: sticky walls and the panoramic camera, 100,000 steps (at most 30 epochs)",
+    "warp-sp-300k": "WARP, label-free: sticky walls and the panoramic camera, 300,000 steps (at most 15 epochs)",
     "pose": "LADDER 2, privileged: the true pose of every input frame as extra input",
     "pose-bumps": "LADDER 3, privileged: the pose as input, and windows ending in a stop at the middle wall weigh 20x",
     "pose-deep": "LADDER 4, privileged: the pose as input, and a two-layer MLP (64 units) between the state and the decoder",

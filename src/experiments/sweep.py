@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..errors import InputError, write_json
+from ..learning.checkpoint import checkpoint_path
 from ..learning.config import RunOptions, TrainConfig
 from ..learning.data import CONDITIONS
 from ..learning.runs import find_run, run_name, save_run, stored_identity
@@ -75,8 +76,8 @@ def measure(run) -> dict:
 def compute(task) -> dict:
     """In a worker: train the run on ``device`` (unless the parent found it on disk) and measure
     it. The model comes back on the CPU, so that a GPU worker's result loads anywhere."""
-    config, found, device = task
-    run = found or train(config, options=RunOptions(device=device))
+    config, found, device, checkpoint = task
+    run = found or train(config, options=RunOptions(device=device, checkpoint=checkpoint))
     row = measure(run)
     run.model.cpu()
     return {"row": row, "run": None if found else run}
@@ -113,6 +114,7 @@ def sweep(a: SweepArgs) -> list[dict]:
         folder = run_folder(a, task[0])
         if result["run"] is not None:
             save_run(result["run"], folder, overwrite=True)
+            checkpoint_path(folder).unlink(missing_ok=True)   # the folder now holds what the run kept
         write_json(folder / "metrics.json", result["row"])
 
     # a scheduler is reached before anything is written; an unreachable one fails here
@@ -124,8 +126,8 @@ def sweep(a: SweepArgs) -> list[dict]:
             if done is not None:
                 rows.append(done)
             else:
-                todo.append((c, find_run(c, [run_folder(a, c)]), a.device))
-        names = [run_name(c.room, c.actions, c.seed) for c, _, _ in todo]
+                todo.append((c, find_run(c, [run_folder(a, c)]), a.device, str(checkpoint_path(run_folder(a, c)))))
+        names = [run_name(c.room, c.actions, c.seed) for c, *_ in todo]
         results = run_many(compute, todo, a.jobs, a.progress, "runs", names, on_result=write, scheduler=client)
     return rows + [r["row"] for r in results]
 

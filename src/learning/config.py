@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..options import arg, documented
 from ..world.policy import POLICIES
 from ..world.rooms import ROOM_NAMES, stripe_width
-from .data import CONDITIONS, EXTRA_INPUTS, WINDOW, window_starts
+from .data import CONDITIONS, EXTRA_INPUTS, POSE_ENCODINGS, WINDOW, extra_inputs, window_starts
 from .explore import FORMS
 from .model import DECODERS, TARGETS, WARP_RANGE, ModelConfig
 
@@ -62,6 +62,9 @@ class TrainConfig:
     weighting: str = arg("uniform", "per-window loss weights: uniform; surprise (proportional to the model's own error); change (label-free: divided by the change the window saw, |o_n - o_{n-1}|^2 / 768 + 0.001); moves (label-free: windows whose last command is a forward move weigh 10); bumps (privileged control: windows whose last move the middle wall stopped weigh 20); or moves-bumps (both: moves weigh 10, and a stop at the middle wall 20 times a move)", choices=WEIGHTINGS)
     stop_input: bool = arg(False, "privileged ('told the answer'): one extra input per step, 1 where that step's move was stopped by the middle wall")
     pose_input: bool = arg(False, "privileged: the true pose (x/200, y/200, cos theta, sin theta) of every input frame as extra input")
+    pose_encoding: str = arg("raw", "with pose_input: raw (x/200, y/200, cos theta, sin theta) or fourier (sin and cos of k pi x/200 and k pi y/200 for k = 1, 2, 4, 8, then cos theta, sin theta)", choices=POSE_ENCODINGS)
+    clearance_input: bool = arg(False, "privileged: the clearance ahead of every input frame as extra input, how far the body can travel along its heading before it touches a wall of the model's room (a number, not the outcome: min(clearance, 20 px) / 10 px, in the unit of the scaled v)")
+    bump_room: str = arg("", "with weighting bumps or moves-bumps: the room whose middle wall decides which moves are stops (empty: the run's own room); invisible_wall gives a simple model the windows an invisible_wall model weighs, each move replayed from its pose there", choices=("",) + ROOM_NAMES)
     head: int = arg(0, "hidden units of a two-layer MLP between the LSTM state and the decoder (0: none)")
     change_head: float = arg(0.0, "label-free: weight of an extra loss in which a head on the state predicts whether o_n differs from o_{n-1} (0: off)")
     skip: bool = arg(False, "the decoder also sees o_{n-1} and predicts the change added to it (a skip connection)")
@@ -81,7 +84,8 @@ class TrainConfig:
     rollout: int = arg(1, "open-loop prediction: after o_{n-1} the model gets k - 1 more actions and no frames and predicts each next image from its own (loss: the mean over the k images; 1: one step, the paper's)")
 
     def model_config(self) -> ModelConfig:
-        extra = EXTRA_INPUTS["stop"] * self.stop_input + EXTRA_INPUTS["pose"] * self.pose_input
+        pose = EXTRA_INPUTS["fourier" if self.pose_encoding == "fourier" else "pose"]
+        extra = EXTRA_INPUTS["stop"] * self.stop_input + pose * self.pose_input + EXTRA_INPUTS["clearance"] * self.clearance_input
         warp = {}
         if self.decoder == "warp":
             panoramic = self.fov == PANORAMIC
@@ -97,7 +101,14 @@ class TrainConfig:
     @property
     def privileged(self) -> bool:
         """Does training read a simulator label no learner has (stop flags, poses, bump weights)?"""
-        return self.stop_input or self.pose_input or self.weighting in ("bumps", "moves-bumps")
+        return self.stop_input or self.pose_input or self.clearance_input or self.weighting in ("bumps", "moves-bumps")
+
+    def extra_inputs(self, traj, room=None):
+        """The extra inputs (T, k) a model of this config gets on ``traj`` (None with none), each
+        computed in the config's own room (``room``: that room already built), as
+        :func:`src.learning.data.extra_inputs` says."""
+        return extra_inputs(traj, self.room if room is None else room, stop=self.stop_input, pose=self.pose_input,
+                            pose_encoding=self.pose_encoding, clearance=self.clearance_input)
 
     def identity(self) -> dict:
         """The fields that define the result, as a dict (what two equal runs share)."""
@@ -119,6 +130,10 @@ class TrainConfig:
             raise InputError(f"fov must be in (0, 360] degrees, got {self.fov}")
         if self.patience < 0 or not (0 <= self.min_delta < 1):
             raise InputError(f"patience must be >= 0 and min_delta in [0, 1), got {self.patience}, {self.min_delta}")
+        if self.pose_encoding not in POSE_ENCODINGS:
+            raise InputError(f"pose_encoding must be one of {POSE_ENCODINGS}, got {self.pose_encoding!r}")
+        if self.bump_room not in ("",) + ROOM_NAMES:
+            raise InputError(f"bump_room must be empty or one of {ROOM_NAMES}, got {self.bump_room!r}")
         if self.head < 0 or self.change_head < 0:
             raise InputError("head and change_head must be >= 0")
         if self.skip and self.target != "next":
@@ -185,6 +200,7 @@ class RunOptions:
     out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none (in Python); a folder that holds another run is refused unless --overwrite")
     overwrite: bool = arg(False, "replace an output folder that holds another run")
     progress: bool = arg(False, "show a progress bar")
+    checkpoint: str = arg("", "file to keep a checkpoint in after every epoch, and to resume from when it exists (empty: .<out>.checkpoint.pt beside --out, removed once the run folder is written; none without --out)")
 
 
 @dataclass

@@ -11,8 +11,9 @@ import numpy as np
 
 from ..errors import InputError
 from ..world.actions import V_MAX, W_MAX
+from ..world.clearance import clearance_ahead
 from ..world.moves import outcomes
-from ..world.rooms import SIZE
+from ..world.rooms import SIZE, as_room
 
 WINDOW = 15
 """Window length n (paper: n = 15): inputs o_1 .. o_14 with their actions, target o_15."""
@@ -82,19 +83,52 @@ def twin_columns(stop_input: bool) -> tuple[int, ...]:
     return (V_COLUMN, STOP_COLUMN) if stop_input else (V_COLUMN,)
 
 
-EXTRA_INPUTS = {"stop": 1, "pose": 4}
-"""Privileged extra inputs per step (the ladder's first rungs; no label-free model has them),
-with their widths: ``stop`` is 1 where that step's move was a stop at the middle wall
-(:mod:`src.world.moves`), else 0 ("told the answer"); ``pose`` is (x / 200, y / 200, cos theta,
-sin theta) of the frame seen at that step."""
+FOURIER_FREQUENCIES = (1, 2, 4, 8)
+"""Frequencies k of the pose's Fourier features: sin(k pi u) and cos(k pi u) of u = x / 200 and of
+u = y / 200 for each k, so that the finest feature changes sign every 25 px (a few moves)."""
+CLEARANCE_CAP = 20.0
+"""The clearance input is min(clearance, CLEARANCE_CAP) / V_MAX: in the unit of the scaled v
+(v / 10), and saturated at two of the longest moves, beyond which no move can reach a wall."""
+EXTRA_INPUTS = {"stop": 1, "pose": 4, "fourier": 4 * len(FOURIER_FREQUENCIES) + 2, "clearance": 1}
+"""Privileged extra inputs per step (the ladder's rungs; no label-free model has them), with their
+widths, in the order they follow the action:
+
+- ``stop``: 1 where that step's move was a stop at the middle wall (:mod:`src.world.moves`), else 0
+  ("told the answer");
+- ``pose``: (x / 200, y / 200, cos theta, sin theta) of the frame seen at that step; or, with the
+  ``fourier`` encoding, sin(k pi x / 200), cos(k pi x / 200), the same of y, for each k of
+  :data:`FOURIER_FREQUENCIES`, then cos theta, sin theta;
+- ``clearance``: how far the body can travel along its heading from that frame's pose before it
+  touches a wall of the model's room (:func:`src.world.clearance.clearance_ahead`), as
+  min(c, CLEARANCE_CAP) / V_MAX.
+  A number, not the outcome: the model must still compare it with the commanded v."""
+POSE_ENCODINGS = ("raw", "fourier")
+"""How the pose input is written: ``raw`` (x / 200, y / 200, cos theta, sin theta) or ``fourier``."""
 
 
-def extra_inputs(traj, room, stop: bool = False, pose: bool = False) -> np.ndarray | None:
-    """The extra inputs (T, k) of ``traj`` for a model trained in ``room`` (None with none).
+def pose_features(poses, encoding: str = "raw") -> np.ndarray:
+    """The pose input (T, 4) or (T, 18) of ``poses`` (T, 3) in ``encoding`` (:data:`POSE_ENCODINGS`)."""
+    if encoding not in POSE_ENCODINGS:
+        raise InputError(f"unknown pose encoding {encoding!r}; choose one of: {', '.join(POSE_ENCODINGS)}")
+    p = np.asarray(poses, dtype=np.float64)
+    u = p[:, :2] / SIZE
+    heading = [np.cos(p[:, 2]), np.sin(p[:, 2])]
+    if encoding == "raw":
+        return np.column_stack([u[:, 0], u[:, 1], *heading]).astype(np.float32)
+    cols = [f(k * np.pi * u[:, j]) for j in (0, 1) for k in FOURIER_FREQUENCIES for f in (np.sin, np.cos)]
+    return np.column_stack(cols + heading).astype(np.float32)
 
-    The stop flag of step t says whether action t (taken after frame t) was stopped by the
-    middle wall *of* ``room``: a model of ``simple``, whose room has no middle wall, gets 0
-    everywhere, also on a walk in ``invisible_wall``. The last step has no outcome: 0.
+
+def extra_inputs(traj, room, stop: bool = False, pose: bool = False, pose_encoding: str = "raw",
+                 clearance: bool = False) -> np.ndarray | None:
+    """The extra inputs (T, k) of ``traj`` for a model trained in ``room`` (None with none), in the
+    order of :data:`EXTRA_INPUTS`.
+
+    Each is computed in the model's own room: the stop flag of step t says whether action t (taken
+    after frame t) was stopped by the middle wall *of* ``room``, and the clearance is measured to
+    ``room``'s walls, so a model of ``simple``, whose room has no middle wall, gets no stop and the
+    clearance of ``simple`` everywhere, also on a walk in ``invisible_wall``. The last step has no
+    outcome: its stop flag is 0.
     """
     cols = []
     if stop:
@@ -103,6 +137,10 @@ def extra_inputs(traj, room, stop: bool = False, pose: bool = False) -> np.ndarr
         flag[steps[outcomes(traj, steps, room)["stop_middle"]], 0] = 1.0
         cols.append(flag)
     if pose:
-        p = np.asarray(traj.poses, dtype=np.float64)
-        cols.append(np.column_stack([p[:, 0] / SIZE, p[:, 1] / SIZE, np.cos(p[:, 2]), np.sin(p[:, 2])]).astype(np.float32))
+        cols.append(pose_features(traj.poses, pose_encoding))
+    if clearance:
+        from ..world.physics import RADIUS   # here: the windows and conditions load without pymunk
+
+        c = clearance_ahead(room, traj.poses, float(traj.meta.get("radius", RADIUS)))
+        cols.append((np.minimum(c, CLEARANCE_CAP) / V_MAX).astype(np.float32)[:, None])
     return np.concatenate(cols, axis=1) if cols else None

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from ..errors import InputError
-from .data import CONDITIONS, WINDOW, extra_inputs, window_starts
+from .data import CONDITIONS, WINDOW, window_starts
 from .step import evaluate, tensors
 
 WINDOWS = ("validation", "all")
@@ -36,7 +36,7 @@ def _settings(model, trajectory, actions, seed, n, extras):
                                  "to use the run's own, or pass run.model to choose")
         c = run.config
         if extras is None:
-            extras = extra_inputs(trajectory, c.room, stop=c.stop_input, pose=c.pose_input)
+            extras = c.extra_inputs(trajectory)
         return run.model, c.actions, c.seed, c.n, extras
     if not isinstance(model, torch.nn.Module):
         raise InputError(f"give a Run (src.train, src.load_run) or its model, got {type(model).__name__}")

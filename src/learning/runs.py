@@ -35,8 +35,13 @@ HISTORY = {
     "epoch_seconds": "seconds each epoch took, list",
     "reference": "validation MSE of two predictors that learn nothing: 'mean_image' (the mean training "
                  "image) and 'copy_last' (copying o_{n-1}); a model is worth something below both",
-    "best_val": "the lowest validation loss, that of the weights kept",
-    "best_epoch": "the epoch whose weights are kept, counted from 1 (the number `python -m src train` prints)",
+    "best_val": "the one-step validation loss of the weights kept (the lowest, unless the run watches another loss)",
+    "best_epoch": "the epoch whose weights are kept, counted from 1 (the number `python -m src train` prints): "
+                  "the lowest value of the loss `monitor` names",
+    "monitor": "the validation loss that picks the kept epoch and stops training: 'val', or 'val_rollout' for an "
+               "open-loop run, which is trained on the k-step loss (src.learning.loss.monitored_key)",
+    "val_rollout": "with rollout k > 1 only: the k-step open-loop validation loss of each epoch, list",
+    "best_val_rollout": "with rollout k > 1 only: the k-step validation loss of the weights kept",
     "epochs_run": "epochs trained: config.epochs, or fewer when early stopping ended the run",
     "stopped": "why training ended: 'epochs' (all of config.epochs) or 'patience' (early stopping)",
     "patience": "the config's patience (0: no early stopping)",

@@ -27,6 +27,7 @@ from __future__ import annotations
 import copy
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -36,29 +37,26 @@ from ..world.moves import outcomes
 from ..world.physics import RADIUS
 from ..world.rooms import Room, as_room, stripe_width
 from ..world.trajectory import Trajectory, collect
+from .checkpoint import TrainingState, checkpoint_path, resume, save_checkpoint
 from .config import RunOptions, TrainArgs, TrainConfig, given_walk
-from .data import extra_inputs, window_starts
+from .data import window_starts
 from .explore import FORMS, explore
+from .loss import (
+    BUMP_WEIGHT,
+    CHANGE_FLOOR,
+    CHANGED,
+    MOVE_WEIGHT,
+    batch_loss,
+    bump_windows,
+    image_change,
+    monitored_key,
+    monitored_loss,
+    validation,
+    window_weights,
+)
 from .model import PredictiveModel
-from .rollout import evaluate_rollout, rollout_loss
 from .runs import Run, check_out, save_run
-from .step import evaluate, make_batches, reference_losses, tensors, window_loss
-
-CHANGE_FLOOR = 1e-3
-"""With ``weighting="change"`` a window's loss is divided by (its observed change
-|o_n - o_{n-1}|^2 / 768 + CHANGE_FLOOR): a window whose image did not change weighs about
-50 times a typical forward move. Label-free: o_n is what the agent sees next."""
-CHANGED = 1e-5
-"""With ``change_head``, the head's target is 1 where |o_n - o_{n-1}|^2 / 768 > CHANGED."""
-MOVE_WEIGHT = 10.0
-"""With ``weighting="moves"`` a window whose last command is a forward move weighs this much
-more than one ending in a turn. Label-free: the agent knows what it commanded. At the
-paper's setting turns carry about four fifths of the loss; with this weight, moves do."""
-BUMP_WEIGHT = 20.0
-"""Loss weight of a training window whose last move the middle wall stopped, with
-``weighting="bumps"``. That weighting reads the simulator's label of blocked moves, which no
-learner has: it is a *privileged positive control* ("The invisible wall under the
-microscope"), never a method."""
+from .step import evaluate, make_batches, reference_losses, tensors
 
 
 def pick_device(name: str) -> torch.device:
@@ -102,7 +100,7 @@ def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu", room: Room |
     """Observations and per-step inputs of ``traj`` as a model of ``config`` sees them (actions
     under its condition, then its extra inputs, stop flags as its own room labels them).
     ``room``: the config's room already built, as in :func:`collect_for`."""
-    extras = extra_inputs(traj, config.room if room is None else room, stop=config.stop_input, pose=config.pose_input)
+    extras = config.extra_inputs(traj, room)
     return tensors(traj, config.actions, config.seed, device, extras)
 
 
@@ -134,12 +132,6 @@ def load_matching(config: TrainConfig, path) -> Trajectory:
     """Load the trajectory file ``path`` and check that it is the one ``config`` describes
     (:func:`check_matching`)."""
     return check_matching(config, Trajectory.load(path, room=config.room), str(path))
-
-
-def bump_windows(traj: Trajectory, room, starts, n: int) -> np.ndarray:
-    """1.0 for each window of ``starts`` whose last move is a stop at the middle wall, else 0.0
-    (``src.world.moves``; the privileged label behind ``weighting="bumps"``)."""
-    return outcomes(traj, np.asarray(starts) + n - 2, room)["stop_middle"].astype(np.float32)
 
 
 def walk_stops(traj: Trajectory, room) -> dict:
@@ -203,88 +195,70 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda e: lr_factor(config, e))
     rng = np.random.default_rng(np.random.SeedSequence([config.seed, 1]))
     history = {"train": [], "val": [], "lr": [], "epoch_seconds": [],
-               "reference": reference_losses(traj.observations, one_step_starts, val_starts, n)}
+               "reference": reference_losses(traj.observations, one_step_starts, val_starts, n),
+               "monitor": monitored_key(config)}
     if k > 1:
         history["val_rollout"] = []   # the k-step open-loop validation loss per epoch
-        roll_val = window_starts(len(traj), n + k - 1)[1]
-    best, best_state, best_epoch = math.inf, None, 0
-    mark, last_better = math.inf, 0   # early stopping: the loss an epoch must beat, and when it last did
-    if config.weighting == "change" or config.change_head > 0:  # label-free: what the agent saw
-        change = ((obs[1:] - obs[:-1]) ** 2).mean(dim=(1, 2))  # (T - 1,): |o_t+1 - o_t|^2 / 768
-    weight = None  # a fixed loss weight per window start (bumps, moves, change), computed once
-    if config.weighting in ("bumps", "moves", "moves-bumps"):
-        w = np.ones(int(one_step_starts.max()) + 1, dtype=np.float64)   # indexed by window start
-        if config.weighting in ("moves", "moves-bumps"):  # label-free: the agent's own last command
-            w *= np.where(traj.actions[np.arange(len(w)) + n - 2, 0] > 0, MOVE_WEIGHT, 1.0)
-        if config.weighting in ("bumps", "moves-bumps"):  # privileged: the simulator's stop labels
-            bump = np.zeros(len(w), dtype=np.float32)
-            bump[one_step_starts] = bump_windows(traj, room, one_step_starts, n)
-            history["bump_windows"] = int(bump.sum())
-            w *= 1.0 + (BUMP_WEIGHT - 1.0) * bump
-        weight = torch.as_tensor(w.astype(np.float32 if config.weighting == "bumps" else np.float64), device=device)
-    elif config.weighting == "change":
-        weight = 1.0 / (change[n - 2:] + CHANGE_FLOOR)  # indexed by window start
-    bar = range(config.epochs)
+    roll_val = window_starts(len(traj), n + k - 1)[1] if k > 1 else None
+    change = image_change(obs) if config.weighting == "change" or config.change_head > 0 else None
+    weight = window_weights(config, traj, room, obs, one_step_starts, record=history)   # per window start, or None
+    state = TrainingState()
+    checkpoint = Path(options.checkpoint) if options.checkpoint else checkpoint_path(options.out) if options.out else None
+    if checkpoint is not None and checkpoint.is_file():
+        state = resume(checkpoint, config, model, opt, sched, rng, history)
+    bar = range(state.epoch, config.epochs)
     if options.progress:
         from tqdm.auto import tqdm
-        bar = tqdm(bar, desc=f"{config.room}/{config.actions}/seed {config.seed}", unit="epoch")
-    t_start = time.perf_counter()
+        bar = tqdm(bar, desc=f"{config.room}/{config.actions}/seed {config.seed}", unit="epoch",
+                   initial=state.epoch, total=config.epochs)
+    t_start = time.perf_counter() - state.seconds
     for epoch in bar:
         t0 = time.perf_counter()
         total, count = 0.0, 0
         for starts in make_batches(train_starts, config.run_length, config.batch_size, rng):
-            if k == 1:
-                per, z, _ = window_loss(model, obs, act, starts, n, config.target, reduce=False)
-                at = torch.as_tensor(starts, device=device)   # (W,): where each loss's weight is
-            else:   # open loop: one loss per predicted image (W, k), each weighted as the window ending there
-                per, z, _ = rollout_loss(model, obs, act, starts, n, k, reduce=False, per_step=True)
-                at = torch.as_tensor(starts[:, None] + np.arange(k), device=device)   # (W, k)
-            if config.weighting == "surprise":
-                w = per.detach()
-                loss = (w / w.mean() * per).mean()
-            elif weight is not None:
-                w = weight[at]
-                loss = (w * per).sum() / w.sum()
-            else:
-                loss = per.mean()
-            if config.change_head > 0:
-                changed = (change[torch.as_tensor(starts + n - 2, device=per.device)] > CHANGED).float()
-                logit = model.change(z)[:, 0]
-                loss = loss + config.change_head * torch.nn.functional.binary_cross_entropy_with_logits(logit, changed)
+            loss, summed = batch_loss(config, model, obs, act, starts, weight, change)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()
-            total += per.detach().sum().item() / k   # a window's loss: the mean over its k images
+            total += summed
             count += len(starts)
         history["lr"].append(opt.param_groups[0]["lr"])
         sched.step()
-        val, _, _, _ = evaluate(model, obs, act, val_starts, n, config.target)
-        if k > 1:
-            history["val_rollout"].append(evaluate_rollout(model, obs, act, roll_val, n, k)[0])
+        values = validation(config, model, obs, act, val_starts, roll_val)
+        for key, v in values.items():
+            history[key].append(v)
         history["train"].append(total / count)
-        history["val"].append(val)
         history["epoch_seconds"].append(time.perf_counter() - t0)
-        if val < best:
-            best, best_epoch = val, epoch + 1   # epochs are counted from 1
-            best_state = copy.deepcopy(model.state_dict())
+        watched = monitored_loss(config, values)
+        if watched < state.best:
+            state.best, state.best_epoch = watched, epoch + 1   # epochs are counted from 1
+            state.best_state = copy.deepcopy(model.state_dict())
             history["seconds_to_best"] = time.perf_counter() - t_start
-        if val < mark * (1 - config.min_delta):
-            mark, last_better = val, epoch + 1
+        if watched < state.mark * (1 - config.min_delta):
+            state.mark, state.last_better = watched, epoch + 1
+        state.epoch, state.seconds = epoch + 1, time.perf_counter() - t_start
         if options.progress:
-            bar.set_postfix(train=f"{total / count:.4f}", val=f"{val:.4f}", best=f"{best:.4f}")
-        if config.patience and epoch + 1 - last_better >= config.patience:
+            bar.set_postfix(train=f"{total / count:.4f}", val=f"{values['val']:.4f}", best=f"{state.best:.4f}")
+        if checkpoint is not None:
+            save_checkpoint(checkpoint, config, state, model, opt, sched, rng, history)
+        if config.patience and epoch + 1 - state.last_better >= config.patience:
             break   # converged: no epoch improved by more than min_delta for `patience` epochs
-    model.load_state_dict(best_state)
+    model.load_state_dict(state.best_state)
     epochs_run = len(history["val"])
+    best_epoch = state.best_epoch
     history.update(epochs_run=epochs_run, patience=config.patience, min_delta=config.min_delta,
-                   stopped="patience" if config.patience and epochs_run - last_better >= config.patience else "epochs")
-    history.update(best_val=best, best_epoch=best_epoch, seconds=time.perf_counter() - t_start,
+                   stopped="patience" if config.patience and epochs_run - state.last_better >= config.patience else "epochs")
+    history.update(best_val=history["val"][best_epoch - 1], best_epoch=best_epoch, seconds=time.perf_counter() - t_start,
                    n_parameters=model.n_parameters(), train_windows=len(train_starts), val_windows=len(val_starts),
                    walk_stops=walk_stops(traj, room))
+    if k > 1:
+        history["best_val_rollout"] = history["val_rollout"][best_epoch - 1]
     latents = _latents(model, obs, act, traj, val_starts, config)
     run = Run(config, model, history, latents)
     if options.out:
         save_run(run, options.out, overwrite=options.overwrite, options=options)
+        if checkpoint is not None:
+            checkpoint.unlink(missing_ok=True)   # the run folder now holds what it kept
     return run
 
 

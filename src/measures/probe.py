@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from ..learning.data import V_COLUMN, WINDOW, extra_inputs, twin_columns, window_starts
+from ..learning.data import V_COLUMN, WINDOW, twin_columns, window_starts
 from ..learning.inference import predict
 from ..learning.step import evaluate
 from ..learning.train import BUMP_WEIGHT, MOVE_WEIGHT, inputs_for
@@ -167,7 +167,7 @@ def behavioural_test(model, traj: Trajectory, config, room=None, starts=None, gr
     """
     room = as_room(room if room is not None else traj.meta.get("room", "simple"))
     n = config.n
-    extras = extra_inputs(traj, config.room, stop=config.stop_input, pose=config.pose_input)
+    extras = config.extra_inputs(traj)
     out = {}
     for name, s in probe_groups(traj, room, n, starts).items():
         if name not in groups:

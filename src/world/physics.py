@@ -129,11 +129,13 @@ class World:
         q = self.space.point_query_nearest((x, y), float("inf"), self._query_filter)
         return float(q.distance) if q is not None else float("inf")
 
-    def place(self, pose) -> None:
-        """Put the agent at ``pose`` (x, y, theta); it must not overlap a wall."""
+    def place(self, pose, overlap: float = 0.0) -> None:
+        """Put the agent at ``pose`` (x, y, theta); it must not overlap a wall by more than ``overlap``
+        px (0: not at all; a pose a walk recorded in contact with a wall overlaps it by up to the
+        solver's slop, 0.01 px)."""
         x, y, theta = check_poses(pose)[0]
         s = self.room.size
-        if not (0 < x < s and 0 < y < s) or self.clearance(x, y) < self.radius:
+        if not (0 < x < s and 0 < y < s) or self.clearance(x, y) < self.radius - overlap:
             raise InputError(f"pose ({x:.1f}, {y:.1f}) is outside the room or overlaps a wall")
         self.body.position = (float(x), float(y))
         self.body.velocity = (0.0, 0.0)
