@@ -9,7 +9,7 @@ import pytest
 import torch
 
 import src
-from src.experiments.settings import ATTRIBUTION, LADDER, WARP
+from src.experiments.settings import ATTRIBUTION, BETWEEN, LADDER, WARP
 from src.learning.config import RunOptions, TrainConfig
 from src.learning.data import condition_actions, window_starts
 from src.learning.inference import encode
@@ -226,7 +226,7 @@ def test_label_free_settings_read_no_simulator_label(weighting, extra):
     assert a["train"] == b["train"] and a["val"] == b["val"]
 
 
-RUNGS = {**LADDER, **ATTRIBUTION, **WARP}
+RUNGS = {**LADDER, **ATTRIBUTION, **WARP, **BETWEEN}
 
 
 @pytest.mark.parametrize("rung", [pytest.param(r, marks=[] if r in LADDER else pytest.mark.slow) for r in RUNGS])
