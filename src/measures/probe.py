@@ -44,12 +44,13 @@ from ..learning.train import BUMP_WEIGHT, MOVE_WEIGHT, inputs_for
 from ..world.camera import cast, render
 from ..world.moves import STOPPED, middle_walls, outcomes
 from ..world.physics import RADIUS
-from ..world.rooms import WALL_X, as_room
+from ..world.rooms import PASSAGE, WALL_X, as_room
 from ..world.trajectory import Trajectory
 
-GROUPS = ("middle", "outer", "free")
-"""Window groups of the behavioural test: last move blocked by the middle wall (invisible in
-``invisible_wall``), blocked by an outer wall, or free."""
+GROUPS = ("middle", "outer", "free", "passage")
+"""Window groups of the behavioural test: last move stopped by the middle wall (invisible in
+``invisible_wall``), stopped by an outer wall, free, and the free moves that cross the middle wall's
+line through the passage (a part of ``free``: :func:`passage_crossings`)."""
 MIN_MOTION = 1e-2
 """Windows whose commanded move changes the image by less than this (squared norm over the
 768 values) carry no direction to project on, and are left out of the motion fraction."""
@@ -89,16 +90,39 @@ def signal_counts(traj: Trajectory, room=None, n: int = WINDOW, lengths=None) ->
     return rows
 
 
+def passage_crossings(traj: Trajectory, steps) -> np.ndarray:
+    """Bool over ``steps``: does the move from pose t to pose t + 1 cross the middle wall's line
+    x = :data:`src.world.rooms.WALL_X` at a height y inside the passage (:data:`src.world.rooms.PASSAGE`),
+    where nothing blocks it? The crossing height is where the straight segment between the two poses
+    meets the line,
+
+        y_c = y_t + (WALL_X - x_t) (y_{t+1} - y_t) / (x_{t+1} - x_t),
+
+    so a crossing beside the gap (in ``simple``, where no wall stops it) is not one."""
+    steps = np.asarray(steps)
+    p0 = traj.poses[steps, :2].astype(np.float64)
+    p1 = traj.poses[steps + 1, :2].astype(np.float64)
+    side0, side1 = p0[:, 0] - WALL_X, p1[:, 0] - WALL_X
+    crosses = side0 * side1 < 0
+    dx = np.where(crosses, p1[:, 0] - p0[:, 0], 1.0)
+    y = p0[:, 1] + (WALL_X - p0[:, 0]) * (p1[:, 1] - p0[:, 1]) / dx
+    lo, hi = PASSAGE
+    return crosses & (y > lo) & (y < hi)
+
+
 def probe_groups(traj: Trajectory, room=None, n: int = WINDOW, starts=None, stopped: float = STOPPED) -> dict:
     """Window starts of each group in :data:`GROUPS`, among the windows whose last action
     (index s + n - 2) is a forward move: ``middle`` and ``outer`` end in a stop
     (:mod:`src.world.moves`) at the middle wall / at another wall, ``free`` in a move nothing
-    blocked. ``starts``: the candidate windows (default: all)."""
+    blocked, ``passage`` in a free move through the passage (:func:`passage_crossings`).
+    ``starts``: the candidate windows (default: all)."""
     if starts is None:
         starts = np.arange(len(traj) - n + 1)
     starts = np.asarray(starts)
     o = outcomes(traj, starts + n - 2, room, stopped)
-    return {"middle": starts[o["stop_middle"]], "outer": starts[o["stop_outer"]], "free": starts[o["free"]]}
+    through = o["free"] & passage_crossings(traj, starts + n - 2)
+    return {"middle": starts[o["stop_middle"]], "outer": starts[o["stop_outer"]], "free": starts[o["free"]],
+            "passage": starts[through]}
 
 
 def commanded_poses(traj: Trajectory, steps, room=None) -> np.ndarray:
@@ -275,5 +299,5 @@ def match_occupancy(poses, target_poses, bins: int = 10, size: float = 200.0, se
     return idx, float(tgt[src == 0].sum())
 
 
-__all__ = ["GROUPS", "MIN_MOTION", "READINGS", "SHARE_GROUPS", "signal_counts", "probe_groups", "weighted_share",
+__all__ = ["GROUPS", "MIN_MOTION", "READINGS", "SHARE_GROUPS", "signal_counts", "passage_crossings", "probe_groups", "weighted_share",
            "commanded_poses", "motion_fraction", "behavioural_test", "loss_shares", "occupancy", "match_occupancy"]
