@@ -89,6 +89,24 @@ def test_the_stop_threshold_is_half_the_move():
             assert len(g["middle"]) + len(g["outer"]) == (c2 < 0.5) and len(g["free"]) == 0
 
 
+@pytest.mark.parametrize("room", ["simple", "invisible_wall"])
+def test_the_passage_group_is_the_free_crossings_through_the_gap(room):
+    """Moves east from x = 92 that cross x = 100 at known heights: through the gap (y 80-120) they are
+    passage crossings in both rooms; beside it (y = 50, or an oblique move that enters at y 118 and
+    meets the line at 118 + 8 tan 60 = 131.9) they are free crossings in simple and stops or slides in
+    invisible_wall, never passage crossings."""
+    cases = {(92.0, 100.0, 0.0): True, (92.0, 88.0, 0.0): True, (92.0, 50.0, 0.0): False,
+             (92.0, 118.0, math.pi / 3): False}
+    for start, through in cases.items():
+        t = walk(room, start, np.array([(10.0, 0.0), (0.0, 0.0)], np.float32))
+        g = probe_groups(t, room, n=2)
+        assert (len(g["passage"]) == 1) == through, (room, start)
+        if through:
+            assert list(g["passage"]) == list(g["free"]), "a passage crossing is a free move"
+        elif room == "simple":
+            assert len(g["free"]) == 1, "beside the gap, simple lets the body cross"
+
+
 def blur(images):
     """A 9-pixel running mean along the image (edges repeated)."""
     x = torch.nn.functional.pad(torch.as_tensor(images), (4, 4), mode="replicate")
@@ -136,8 +154,8 @@ def test_the_readings_of_a_blurred_copy(hand, config):
     MSE and copying's MSE are what they are by hand (a free move ends at its commanded pose, so
     the full move's image is o_n there)."""
     out = behavioural_test(Toy(hand, "blur"), hand, config)
-    assert {g: out[g]["windows"] for g in out} == {"middle": 2, "outer": 1, "free": 9}
-    for g in out:
+    assert {g: out[g]["windows"] for g in out} == {"middle": 2, "outer": 1, "free": 9, "passage": 0}
+    for g in (g for g in out if out[g]["windows"]):
         assert out[g]["cf"] == 0.0, g
     s = windows(FREE)
     last, target = hand.observations[s + 1], hand.observations[s + 2]
@@ -155,7 +173,7 @@ def test_the_readings_of_an_oracle(hand, config):
     stops one radius from it, where the body did); at the hidden wall, o_n read against the full
     moves drawn by hand."""
     out = behavioural_test(Toy(hand, "oracle"), hand, config)
-    for g in out:
+    for g in (g for g in out if out[g]["windows"]):
         assert out[g]["pred_mse"] == 0.0 and out[g]["cf"] == out[g]["perfect"] == out[g]["motion"], g
     assert out["free"]["cf"] == pytest.approx(1.0, abs=1e-4)
     assert out["outer"]["cf"] == pytest.approx(1.0, abs=0.02)
@@ -170,7 +188,7 @@ def test_the_readings_of_an_oracle(hand, config):
 
 def test_a_perfect_prediction_that_ignores_v_reads_0(hand, config):
     out = behavioural_test(Toy(hand, "ignores_v"), hand, config)
-    for g in out:
+    for g in (g for g in out if out[g]["windows"]):
         assert out[g]["pred_mse"] == 0.0 and out[g]["cf"] == 0.0, g
     assert out["free"]["motion"] == pytest.approx(1.0, abs=1e-4), "by the motion fraction it moves fully"
 
