@@ -190,3 +190,51 @@ def test_the_simple_twin_of_a_bump_rung_weighs_invisible_wall_s_windows():
     b = train(tiny(room="simple", weighting="moves-bumps", epochs=1, steps=3000))
     assert a.history["bump_windows"] > 0 and b.history["bump_windows"] == 0
     assert a.history["train"] != b.history["train"]
+
+
+# --- the twin of the blur-free reading lies in the training data ---------------------------------
+
+def _training_moves(policy):
+    """The forward moves (v > 0) a walk of ``policy`` commands, from a short walk of that policy."""
+    from src.learning.explore import FORMS, explore
+
+    if policy in FORMS:
+        traj = explore("invisible_wall", 600, 0, policy, round_epochs=1)
+    else:
+        traj = src.collect("invisible_wall", 4000, 0, policy=policy)
+    v = traj.actions[:, 0]
+    return v[v > 0]
+
+
+@pytest.mark.parametrize("policy", sorted({TrainConfig(**o).policy for o in __import__("src.experiments.settings", fromlist=["SETTINGS"]).SETTINGS.values()}))
+def test_every_rung_s_twin_commands_a_move_its_walk_commands(policy):
+    """The twin's v is the smallest move the rung's walk commands: no training move is shorter, and
+    moves within half a pixel of it occur (so the twin's input is one the model saw). A v = 0 twin
+    for forward runs (whose moves are all at least 5 px) would fail here."""
+    from src.experiments.settings import SETTINGS
+
+    twins = {TrainConfig(**o).twin_v for o in SETTINGS.values() if TrainConfig(**o).policy == policy}
+    moves = _training_moves(policy)
+    for v0 in twins:
+        assert moves.min() >= v0 - 1e-6, (policy, v0, moves.min())
+        assert ((moves >= v0) & (moves <= v0 + 0.5)).sum() >= 5, (policy, v0)
+        assert TrainConfig(policy=policy).twin()[0] == pytest.approx(v0 / V_MAX)
+
+
+def test_the_twin_s_reading_is_rescaled_by_the_move_s_length():
+    """A prediction that moves in proportion to v reads 1 with a v = 0 twin and with a v_0 > 0 twin
+    rescaled by (v - v_0) / v; moves within a tenth of their length of v_0 are left out."""
+    from src.measures.probe import motion_fraction, twin_scale
+
+    rng = np.random.default_rng(0)
+    last = rng.random((6, 3, 256))
+    change = rng.normal(size=(6, 3, 256))
+    v = np.array([5.2, 6.0, 7.5, 8.0, 9.0, 10.0])
+    pred = lambda vv: last + change * (vv / 10.0)[:, None, None]   # noqa: E731
+    full = pred(v)
+    zero = motion_fraction(full, last, full, base=pred(np.zeros(6)))
+    five = motion_fraction(full, last, full, base=pred(np.full(6, 5.0)), scale=twin_scale(v, 5.0))
+    assert zero["fraction"] == pytest.approx(1.0) and five["fraction"] == pytest.approx(1.0)
+    assert five["used"] == 5 and np.isnan(five["per_window"][0]), "5.2 px is within a tenth of 5: left out"
+    unscaled = motion_fraction(full, last, full, base=pred(np.full(6, 5.0)))
+    assert unscaled["fraction"] < 0.5, "without the rescale a 5 px twin reads far less than the move"

@@ -12,9 +12,9 @@ from dataclasses import asdict, dataclass, fields
 
 from ..errors import InputError
 from ..options import arg, documented
-from ..world.policy import POLICIES
+from ..world.policy import POLICIES, smallest_move
 from ..world.rooms import ROOM_NAMES, stripe_width
-from .data import CONDITIONS, EXTRA_INPUTS, POSE_ENCODINGS, WINDOW, extra_inputs, window_starts
+from .data import CONDITIONS, EXTRA_INPUTS, POSE_ENCODINGS, WINDOW, extra_inputs, twin_inputs, window_starts
 from .explore import FORMS
 from .model import DECODERS, TARGETS, WARP_RANGE, ModelConfig
 
@@ -102,6 +102,19 @@ class TrainConfig:
     def privileged(self) -> bool:
         """Does training read a simulator label no learner has (stop flags, poses, bump weights)?"""
         return self.stop_input or self.pose_input or self.clearance_input or self.weighting in ("bumps", "moves-bumps")
+
+    @property
+    def twin_v(self) -> float:
+        """px: the move the twin of the blur-free reading commands, the smallest the config's walk
+        commands (:func:`src.world.policy.smallest_move`: 0 on the random walk, 5 on forward runs)."""
+        return smallest_move(self.policy)
+
+    def twin(self) -> dict:
+        """The twin of the blur-free reading for a model of this config, ``{column: value}`` of a
+        window's last input (:func:`src.learning.data.twin_inputs`): v at :attr:`twin_v`, a told model's
+        stop flag 0. Fixed by the walk before any reading, so that the twin's input is one the model
+        saw in training."""
+        return twin_inputs(self.stop_input, self.twin_v)
 
     def extra_inputs(self, traj, room=None):
         """The extra inputs (T, k) a model of this config gets on ``traj`` (None with none), each

@@ -13,7 +13,7 @@ from ..errors import InputError
 from ..world.actions import V_MAX, W_MAX
 from ..world.clearance import clearance_ahead
 from ..world.moves import outcomes
-from ..world.rooms import SIZE, as_room
+from ..world.rooms import SIZE
 
 WINDOW = 15
 """Window length n (paper: n = 15): inputs o_1 .. o_14 with their actions, target o_15."""
@@ -83,6 +83,26 @@ def twin_columns(stop_input: bool) -> tuple[int, ...]:
     return (V_COLUMN, STOP_COLUMN) if stop_input else (V_COLUMN,)
 
 
+def twin_inputs(stop_input: bool, v_twin: float = 0.0) -> dict[int, float]:
+    """The twin of the blur-free reading as ``{column: value}`` of a window's last input: the
+    smallest move the model's walk commands, ``v_twin`` px (0 on the paper's random walk; 5 px on
+    forward runs, :func:`src.world.policy.smallest_move`), so that the twin is an input the model saw
+    in training, and a told model's stop flag 0 (:func:`twin_columns`). With ``v_twin = 0`` it is the
+    v = 0 twin exactly."""
+    out = {V_COLUMN: float(v_twin) / V_MAX}
+    if stop_input:
+        out[STOP_COLUMN] = 0.0
+    return out
+
+
+def set_twin(inputs, twin):
+    """``inputs`` (..., C) of the steps a twin changes, with ``twin`` applied in place: a tuple of
+    columns set to 0 (:func:`twin_columns`) or a ``{column: value}`` (:func:`twin_inputs`)."""
+    for col, value in (twin.items() if isinstance(twin, dict) else ((c, 0.0) for c in twin)):
+        inputs[..., col] = value
+    return inputs
+
+
 FOURIER_FREQUENCIES = (1, 2, 4, 8)
 """Frequencies k of the pose's Fourier features: sin(k pi u) and cos(k pi u) of u = x / 200 and of
 u = y / 200 for each k, so that the finest feature changes sign every 25 px (a few moves)."""
@@ -139,7 +159,7 @@ def extra_inputs(traj, room, stop: bool = False, pose: bool = False, pose_encodi
     if pose:
         cols.append(pose_features(traj.poses, pose_encoding))
     if clearance:
-        from ..world.physics import RADIUS   # here: the windows and conditions load without pymunk
+        from ..world.physics import RADIUS  # here: the windows and conditions load without pymunk
 
         c = clearance_ahead(room, traj.poses, float(traj.meta.get("radius", RADIUS)))
         cols.append((np.minimum(c, CLEARANCE_CAP) / V_MAX).astype(np.float32)[:, None])

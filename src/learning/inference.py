@@ -92,9 +92,10 @@ def predict(model, trajectory, starts, actions: str | None = None, seed: int | N
             extras=None, twin=()):
     """Predicted o_n (W, 3, R) as numpy, channels first, for the windows ``starts`` (delta models:
     o_{n-1} + change). ``model``: a Run (its own settings) or a bare model with ``actions`` and
-    ``seed`` (as :func:`encode`). ``twin``: columns of each window's last input set to 0 (the
-    v = 0 twin of the blur-free reading, :func:`src.learning.data.twin_columns`); ``()``: the
-    real prediction."""
+    ``seed`` (as :func:`encode`). ``twin``: what each window's last input becomes in the twin of the
+    blur-free reading (columns set to 0, :func:`src.learning.data.twin_columns`, or ``{column:
+    value}``, :func:`src.learning.data.twin_inputs`; a run's own is ``run.config.twin()``); ``()``:
+    the real prediction."""
     model, actions, seed, n, extras = _settings(model, trajectory, actions, seed, n, extras)
     _, _, _, pred = _run(model, trajectory, starts, actions, seed, n, extras, twin)
     return pred.cpu().numpy()

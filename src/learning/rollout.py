@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from ..errors import InputError
-from .data import CONDITIONS, WINDOW
+from .data import CONDITIONS, WINDOW, set_twin
 from .step import tensors, window_index
 
 
@@ -45,7 +45,7 @@ def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, t
     x = act[torch.as_tensor(starts[:, None] + np.arange(n - 1)[None, :], device=dev)]  # (W, n-1, 2 + extra)
     if twin:
         x = x.clone()
-        x[:, -1, list(twin)] = 0.0  # the twin: the last input's v (and what goes with it) set to 0
+        set_twin(x[:, -1], twin)  # the twin: the last input's v (and what goes with it) set
     _, (h, c) = model.lstm(torch.cat([codes, x], dim=-1))  # (1, W, state) each
     z_first = h[0]
     last = obs[torch.as_tensor(starts + n - 2, device=dev)]  # (W, 3, R): o_{n-1}
@@ -58,8 +58,7 @@ def rollout_loss(model, obs, act, starts, n: int, k: int, reduce: bool = True, t
         if j < k - 1:
             a = act[torch.as_tensor(starts + n - 1 + j, device=dev)]  # (W, 2 + extra): the action after it
             if twin:
-                a = a.clone()
-                a[:, list(twin)] = 0.0
+                a = set_twin(a.clone(), twin)
             step_in = torch.cat([model.encoder(pred), a], dim=-1)[:, None]  # (W, 1, code + 2 + extra)
             _, (h, c) = model.lstm(step_in, (h, c))
             last = pred

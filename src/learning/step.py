@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from .data import condition_actions, scale_actions
+from .data import condition_actions, scale_actions, set_twin
 
 
 def tensors(traj, actions: str = "real", seed: int = 0, device="cpu", extras=None):
@@ -54,9 +54,10 @@ def window_loss(model, obs, act, starts, n, target="next", shared=True, reduce=T
 
     ``shared=True`` encodes every distinct frame once (the project's step); ``False`` runs
     the encoder on all n - 1 frames of every window (the naive step). Same mathematics.
-    ``twin``: columns of each window's last input set to 0, the counterfactual "what if the
-    last move had not been commanded" (:func:`src.learning.data.twin_columns` gives the rule's
-    columns: v, and a told model's stop flag); ``()`` is the real prediction.
+    ``twin``: what each window's last input becomes in the counterfactual "what if the last move
+    had been the smallest the walk commands": columns set to 0 (:func:`src.learning.data.twin_columns`:
+    v, and a told model's stop flag) or ``{column: value}`` (:func:`src.learning.data.twin_inputs`);
+    ``()`` is the real prediction.
     Returns the mean loss, or the per-window losses (W,) with ``reduce=False``, z and the prediction.
     """
     idx = torch.as_tensor(starts[:, None] + np.arange(n - 1)[None, :], device=obs.device)  # (W, n-1)
@@ -70,7 +71,7 @@ def window_loss(model, obs, act, starts, n, target="next", shared=True, reduce=T
     inputs = act[idx]  # (W, n-1, 2 + extra)
     if twin:
         inputs = inputs.clone()
-        inputs[:, -1, list(twin)] = 0.0  # the v = 0 twin: the last step's v (and what goes with it) set to 0
+        set_twin(inputs[:, -1], twin)  # the twin: the last step's v (and what goes with it) set
     z = model.state(codes, inputs)  # (W, state)
     t = torch.as_tensor(starts + n - 1, device=obs.device)
     pred = model.decode(z, obs[t - 1])  # (W, 3, R); o_{n-1} is used only by a model with the skip

@@ -15,18 +15,20 @@ Three tools, none of which is ever used in training:
   pooled over the windows of a group, where ``full`` is the image at the commanded,
   unblocked pose. m = 0: the model predicts "no change"; m = 1: it predicts the full move.
   This *motion fraction* credits a blurred copy of o_{n-1} with motion (half of a blurred
-  edge's ramp lies where the move shifts the edge). The **counterfactual reading**
-  measures the prediction against the same model's prediction with the last move's v set
-  to 0 instead, so the blur cancels:
+  edge's ramp lies where the move shifts the edge). The **counterfactual (blur-free) reading**
+  measures the prediction against the same model's prediction for its *twin*, the same window
+  with the last move's v set to the smallest move the model's walk commands, v_0 (0 on the
+  paper's random walk; 5 px on forward runs, whose walk never commands less:
+  :meth:`src.learning.config.TrainConfig.twin`), so the blur cancels:
 
-      cf = <pred - pred_{v=0}, full - o_{n-1}> / ||full - o_{n-1}||^2.
+      cf = <pred - pred_{v_0}, full - o_{n-1}> / (((v - v_0) / v) ||full - o_{n-1}||^2).
 
   A model that knows a wall predicts the same with or without the push into it (cf near the
   true o_n's reading, which is above 0 because stopped moves often slide); one that ignores
-  the wall predicts the full move there as on free moves. In the v = 0 twin every input takes
-  the value it would have for a move of length 0 (:func:`src.learning.data.twin_columns`: a
-  told model's stop flag is 0 there too). The reading measures the part of a prediction that
-  changes with v: a prediction of motion that ignores the size of v cancels with the blur;
+  the wall predicts the full move there as on free moves. In the twin every input takes
+  the value it would have for that move (:func:`src.learning.data.twin_inputs`: a told model's
+  stop flag is 0 there too). The reading measures the part of a prediction that changes with v:
+  a prediction of motion that ignores the size of v cancels with the blur;
 - :func:`loss_shares`: where a trained model's training loss lies (stops, free moves,
   turns), and what knowing the wall would save it;
 - :func:`match_occupancy`: resample windows of one room so that their x-y occupancy matches
@@ -143,15 +145,19 @@ def commanded_poses(traj: Trajectory, steps, room=None) -> np.ndarray:
     return out
 
 
-def motion_fraction(pred, last, full, min_motion: float = MIN_MOTION, base=None) -> dict:
+def motion_fraction(pred, last, full, min_motion: float = MIN_MOTION, base=None, scale=None) -> dict:
     """How much of the commanded move a prediction carries (see the module docstring).
 
     ``pred``, ``last`` (o_{n-1}) and ``full`` (the image at the commanded pose) are (W, 3, R).
     With ``base`` (W, 3, R), the prediction's change is measured from ``base`` instead of
-    ``last``: the counterfactual reading passes the same model's prediction with the last
-    move's v set to 0, so that the blur both predictions share cancels,
+    ``last``: the blur-free reading passes the same model's prediction for its twin (the last
+    move's v set to the smallest the walk commands, v_0), so that the blur both predictions share
+    cancels. ``scale`` (W,) is the part of each move the difference stands for, (v - v_0) / v
+    (1 for the v = 0 twin), and weighs each window's expected change:
 
-        cf = <pred - pred_{v=0}, full - o_{n-1}> / ||full - o_{n-1}||^2.
+        cf = sum_i <pred_i - pred_{v_0,i}, full_i - o_{n-1,i}> / sum_i scale_i ||full_i - o_{n-1,i}||^2,
+
+    so a model whose prediction moves in proportion to v reads 1 with either twin.
 
     Returns ``fraction`` (pooled over windows: the sums of the numerators over the sum of
     the denominators), ``per_window`` (W,) with NaN where the move changes the image by less
@@ -161,14 +167,29 @@ def motion_fraction(pred, last, full, min_motion: float = MIN_MOTION, base=None)
     base = last if base is None else np.asarray(base, dtype=np.float64)
     if not (pred.shape == last.shape == full.shape == base.shape) or pred.ndim != 3:
         raise InputError(f"pred, last and full must share a shape (W, 3, R), got {pred.shape}, {last.shape}, {full.shape}")
+    scale = np.ones(len(pred)) if scale is None else np.asarray(scale, dtype=np.float64)
     d = (full - last).reshape(len(full), -1)
     m = (pred - base).reshape(len(pred), -1)
-    norm = (d * d).sum(1)
-    ok = norm >= min_motion
+    norm = (d * d).sum(1) * scale
+    ok = ((d * d).sum(1) >= min_motion) & (scale > 0)
     per = np.full(len(d), np.nan)
     per[ok] = (m[ok] * d[ok]).sum(1) / norm[ok]
     frac = float((m[ok] * d[ok]).sum() / norm[ok].sum()) if ok.any() else float("nan")
     return {"fraction": frac, "per_window": per, "used": int(ok.sum())}
+
+
+MIN_SCALE = 0.1
+"""With a twin of v_0 > 0 (forward runs), windows whose move is within a tenth of its length of v_0
+((v - v_0) / v below this) say too little of the move to be read and are left out of the blur-free
+reading."""
+
+
+def twin_scale(v, v_twin: float) -> np.ndarray:
+    """(W,) the part of each move of length ``v`` that the twin's difference stands for,
+    (v - v_0) / v, or 0 (left out) where it is below :data:`MIN_SCALE`."""
+    v = np.asarray(v, dtype=np.float64)
+    s = (v - v_twin) / np.maximum(v, 1e-12)
+    return np.where(s >= MIN_SCALE, s, 0.0)
 
 
 READINGS = ("windows", "pred_mse", "copy_mse", "motion", "motion_used", "cf", "perfect")
@@ -201,18 +222,19 @@ def behavioural_test(model, traj: Trajectory, config, room=None, starts=None, gr
                              cf=np.nan, perfect=np.nan, **({"cf_flag": np.nan} if config.stop_input else {}))
             continue
         pred = predict(model, traj, s, config.actions, config.seed, n, extras)
-        pred0 = predict(model, traj, s, config.actions, config.seed, n, extras, twin=twin_columns(config.stop_input))
+        pred0 = predict(model, traj, s, config.actions, config.seed, n, extras, twin=config.twin())
+        scale = twin_scale(traj.actions[s + n - 2, 0], config.twin_v)
         target = traj.observations[s + n - 1]
         last = traj.observations[s + n - 2]
         full = render(room, commanded_poses(traj, s + n - 2, room), fog=config.fog, fov=config.fov_rad)
         mf = motion_fraction(pred, last, full)
         out[name] = dict(windows=int(len(s)), pred_mse=float(((pred - target) ** 2).mean()),
                          copy_mse=float(((last - target) ** 2).mean()), motion=mf["fraction"],
-                         motion_used=mf["used"], cf=motion_fraction(pred, last, full, base=pred0)["fraction"],
+                         motion_used=mf["used"], cf=motion_fraction(pred, last, full, base=pred0, scale=scale)["fraction"],
                          perfect=motion_fraction(target, last, full)["fraction"])
         if config.stop_input:
-            flag_on = predict(model, traj, s, config.actions, config.seed, n, extras, twin=(V_COLUMN,))
-            out[name]["cf_flag"] = motion_fraction(pred, last, full, base=flag_on)["fraction"]
+            flag_on = predict(model, traj, s, config.actions, config.seed, n, extras, twin={V_COLUMN: config.twin()[V_COLUMN]})
+            out[name]["cf_flag"] = motion_fraction(pred, last, full, base=flag_on, scale=scale)["fraction"]
     return out
 
 
@@ -236,6 +258,7 @@ def loss_shares(model, traj: Trajectory, config, starts=None) -> dict:
     starts = np.asarray(starts)
     obs, act = inputs_for(config, traj)
     per = evaluate(model, obs, act, starts, n, config.target)[1].astype(np.float64)
+    # "no move" (v = 0), the stake's question, also for forward runs, whose walk never commands it
     per0 = evaluate(model, obs, act, starts, n, config.target, twin=twin_columns(config.stop_input))[1].astype(np.float64)
     last = starts + n - 2
     o = outcomes(traj, last, config.room)
@@ -299,5 +322,5 @@ def match_occupancy(poses, target_poses, bins: int = 10, size: float = 200.0, se
     return idx, float(tgt[src == 0].sum())
 
 
-__all__ = ["GROUPS", "MIN_MOTION", "READINGS", "SHARE_GROUPS", "signal_counts", "passage_crossings", "probe_groups", "weighted_share",
+__all__ = ["GROUPS", "MIN_MOTION", "MIN_SCALE", "twin_scale", "READINGS", "SHARE_GROUPS", "signal_counts", "passage_crossings", "probe_groups", "weighted_share",
            "commanded_poses", "motion_fraction", "behavioural_test", "loss_shares", "occupancy", "match_occupancy"]

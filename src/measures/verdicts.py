@@ -179,13 +179,13 @@ def by_seed(rows, key, **fields) -> dict:
             if r.get(key) is not None and isinstance(r[key], (int, float)) and r[key] == r[key]}
 
 
-def ratio(rows, setting: str, room: str, actions: str = "real", reading: str = "cf") -> dict:
+def ratio(rows, setting: str, room: str, actions: str = "real", reading: str = "cf", group: str = "middle") -> dict:
     """``{seed: reading at invisible-wall stops / reading on free moves}`` of one model: about 1
     for a model that ignores the wall, the perfect predictor's ratio for one that knows it.
     Scale-free: a model that predicts only part of every move (blurry, timid) keeps its ratio.
     Only seeds whose free-move reading is above 0 have a ratio; :func:`dropped_seeds` names
-    the others."""
-    mid = by_seed(rows, f"{reading}_middle", setting=setting, room=room, actions=actions)
+    the others. ``group``: another group's reading over the free moves' (``passage``)."""
+    mid = by_seed(rows, f"{reading}_{group}", setting=setting, room=room, actions=actions)
     free = by_seed(rows, f"{reading}_free", setting=setting, room=room, actions=actions)
     return {s: mid[s] / free[s] for s in sorted(set(mid) & set(free)) if free[s] > 0}
 
@@ -206,12 +206,16 @@ def perfect_ratio(rows, setting: str) -> dict:
 def predicts_motion(rows, setting: str, actions: str = "real", room: str = "invisible_wall") -> dict:
     """The precondition for one model: does it predict what a free forward move does? ``ok``
     when the mean of its counterfactual reading on free moves is at least :data:`PRECONDITION`
-    times the perfect predictor's (None with no rows)."""
-    cf = list(by_seed(rows, "cf_free", setting=setting, room=room, actions=actions).values())
-    perfect = list(by_seed(rows, "perfect_free", setting=setting, room=room, actions=actions).values())
+    times the perfect predictor's (None with no rows). ``share``: each seed's reading over its
+    perfect predictor's, and ``interval`` its 95 % t-interval (mean, lo, hi, k), shown beside the
+    rule (the rule itself compares the means, as it was fixed)."""
+    cf_s = by_seed(rows, "cf_free", setting=setting, room=room, actions=actions)
+    perfect_s = by_seed(rows, "perfect_free", setting=setting, room=room, actions=actions)
+    cf, perfect = list(cf_s.values()), list(perfect_s.values())
     m, mp = interval(cf)[0], interval(perfect)[0]
     ok = None if not cf or not perfect else bool(m >= PRECONDITION * mp)
-    return {"ok": ok, "cf": cf, "perfect": perfect}
+    share = [cf_s[k] / perfect_s[k] for k in sorted(set(cf_s) & set(perfect_s)) if perfect_s[k] > 0]
+    return {"ok": ok, "cf": cf, "perfect": perfect, "share": share, "interval": interval(share)}
 
 
 def precondition(rows, setting: str, actions: str = "real") -> dict:
@@ -267,6 +271,88 @@ def wall_test(rows, setting: str, actions: str = "real") -> dict:
     if len(k["seeds"]) < MIN_SEEDS:
         return dict(out, verdict=too_few_seeds(len(k["seeds"])))
     return dict(out, verdict=PASSES if k["ok"] else FAILS)
+
+
+# --- a map or a line? The passage test (issue 25; fixed before any passage reading) ---------
+
+def passage_ratio(rows, setting: str, room: str, actions: str = "real") -> dict:
+    """``{seed: blur-free reading on free moves through the passage / on all free moves}`` of one
+    model (:data:`src.measures.probe.GROUPS`' ``passage`` and ``free``): about 1 for a model that
+    predicts a move through the gap as any other, near 0 for one that has learned "crossing
+    x = 100 is blocked" without where the gap is (a line, not a map). Seeds whose free-move
+    reading is not above 0 or that met no passage window have none."""
+    return ratio(rows, setting, room, actions, group="passage")
+
+
+MAP_SHARE = 0.5
+"""The map rule's bar: the invisible_wall model's passage-to-free ratio must keep at least this share
+of the simple model's (no further from it than halfway to 0)."""
+
+
+def knows_map_cf(rows, setting: str, actions: str = "real") -> dict:
+    """The passage half of the map rule, paired by seed:
+
+        m_s = passage_ratio_iw,s - MAP_SHARE * passage_ratio_simple,s,
+
+    with the 95 % t-interval of m above 0 (``ok``; None with fewer than two seeds): the invisible_wall
+    model still predicts moves through the gap, its passage-to-free ratio no further from the simple
+    model's than halfway to 0. ``seeds``: the seeds both ratios exist for."""
+    iw, sm = passage_ratio(rows, setting, "invisible_wall", actions), passage_ratio(rows, setting, "simple", actions)
+    seeds = sorted(set(iw) & set(sm))
+    m = [iw[s] - MAP_SHARE * sm[s] for s in seeds]
+    return {"ok": above_zero(m), "m": m, "seeds": seeds, "iw": [iw[s] for s in seeds], "simple": [sm[s] for s in seeds]}
+
+
+def map_test(rows, setting: str, actions: str = "real") -> dict:
+    """The map verdict of one setting, in :data:`VOCABULARY`: a model maps the wall when it holds
+    back at the invisible wall *and* still moves through the passage beside it.
+
+    1. the wall test (:func:`wall_test`): unless it *passes*, the map verdict is its verdict (a
+       model that does not hold back at the wall fails, one that cannot be judged cannot);
+    2. the usable seeds: those with a passage ratio in both models; fewer than :data:`MIN_SEEDS`:
+       :func:`too_few_seeds`;
+    3. the passage rule (:func:`knows_map_cf`): :data:`PASSES` when the interval of m lies above 0,
+       else :data:`FAILS` (it holds back at the whole line x = 100: a line, not a map).
+
+    ``verdict`` is None when the setting has no rows. Also returns ``wall`` (the wall test) and
+    ``rule`` (the passage rule's numbers)."""
+    wall, k = wall_test(rows, setting, actions), knows_map_cf(rows, setting, actions)
+    out = {"wall": wall, "rule": k}
+    if wall["verdict"] != PASSES:
+        return dict(out, verdict=wall["verdict"])
+    if len(k["seeds"]) < MIN_SEEDS:
+        return dict(out, verdict=too_few_seeds(len(k["seeds"])))
+    return dict(out, verdict=PASSES if k["ok"] else FAILS)
+
+
+DESCRIBED = {"motion_middle": "raw motion fraction at stops at the invisible wall",
+             "motion_passage": "raw motion fraction on moves through the passage",
+             "error_middle": "prediction error / copying's at stops at the invisible wall",
+             "error_passage": "prediction error / copying's on moves through the passage"}
+"""The descriptive readings beside the rule (:func:`described`): shown, never a verdict."""
+
+
+def described(rows, setting: str, actions: str = "real") -> dict:
+    """Paired by seed, invisible_wall model minus simple model, of each reading of :data:`DESCRIBED`:
+    the raw motion fraction (``motion_<group>``, blur included) and the error relative to copying
+    o_{n-1} (``pred_mse_<group> / copy_mse_<group>``), at stops and in the passage. So an effect the
+    rule cannot see (a model that predicts less motion into the wall without predicting motion in
+    proportion to v) is on the page. Descriptive: never a verdict. ``{key: [differences]}``."""
+    def rel(group):
+        out = []
+        for r in rows:
+            p, c = r.get(f"pred_mse_{group}"), r.get(f"copy_mse_{group}")
+            if isinstance(p, (int, float)) and isinstance(c, (int, float)) and c == c and c > 0:
+                out.append(dict(r, **{f"error_{group}": p / c}))
+        return out
+    out = {}
+    for key in DESCRIBED:
+        group = key.split("_", 1)[1]
+        pool = rel(group) if key.startswith("error") else rows
+        d = paired(pool, key, dict(setting=setting, room="invisible_wall", actions=actions),
+                   dict(setting=setting, room="simple", actions=actions))
+        out[key] = list(d.values())
+    return out
 
 
 def rung_passes(rows, setting: str) -> str | None:
@@ -326,7 +412,7 @@ def improving_runs(rows, setting: str) -> list[dict]:
                   key=lambda r: (r["room"], r["actions"], r["seed"]))
 
 
-__all__ = ["COLLAPSE", "PRECONDITION", "TWINS", "MIN_SEEDS", "VOCABULARY", "CLAIM", "PASSES", "FAILS", "UNCLEAR",
+__all__ = ["MAP_SHARE", "passage_ratio", "knows_map_cf", "map_test", "DESCRIBED", "described", "COLLAPSE", "PRECONDITION", "TWINS", "MIN_SEEDS", "VOCABULARY", "CLAIM", "PASSES", "FAILS", "UNCLEAR",
            "NO_PRECONDITION", "too_few_seeds", "by_seed", "ratio", "dropped_seeds", "perfect_ratio", "predicts_motion",
            "precondition", "knows_wall_cf", "wall_test", "cf_action_specific", "rung_passes", "prize", "replicated_cf",
            "still_improving", "improving_runs", "claim_flat", "claim_similar", "claim_through_actions",

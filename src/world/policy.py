@@ -13,6 +13,16 @@ P_MOVE = 0.5
 """Probability that a random step is a move rather than a turn (our choice)."""
 POLICIES = ("random", "runs")
 """``random``: the paper's; ``runs``: persistent forward runs (an exploration variant)."""
+RUN_SPEED = (5.0, V_MAX)
+"""px: the range of v ~ U(lo, hi) of every move of the ``runs`` policy."""
+
+
+def smallest_move(policy: str) -> float:
+    """The smallest forward move (px) a walk of ``policy`` commands: 0 for the paper's random walk
+    (v ~ U(0, 10)) and for every walk of that kind (curious walks, given walks); RUN_SPEED's lower
+    bound for forward runs, whose every move is at least 5 px. The blur-free reading's twin commands
+    this move (:func:`src.learning.data.twin_inputs`), so that its input is one the model saw."""
+    return RUN_SPEED[0] if policy == "runs" else 0.0
 
 
 def random_actions(n: int, rng: np.random.Generator, policy: str = "random", p_move: float = P_MOVE) -> np.ndarray:
@@ -21,7 +31,7 @@ def random_actions(n: int, rng: np.random.Generator, policy: str = "random", p_m
     - ``random`` (the paper's): each step is a move v ~ U(0, 10) with probability
       ``p_move``, else a turn w ~ U(-pi/2, pi/2).
     - ``runs`` (an exploration variant, see "The invisible wall under the microscope"):
-      runs of 3-8 forward moves at v ~ U(5, 10), each run followed by one random turn.
+      runs of 3-8 forward moves at v ~ U(5, 10) (:data:`RUN_SPEED`), each run followed by one random turn.
     """
     if policy not in POLICIES:
         raise InputError(f"unknown policy {policy!r}; choose one of: {', '.join(POLICIES)}")
@@ -37,7 +47,7 @@ def random_actions(n: int, rng: np.random.Generator, policy: str = "random", p_m
         t = 0
         while t < n:
             k = int(rng.integers(3, 9))
-            a[t:t + k, 0] = rng.uniform(5.0, V_MAX, min(k, n - t))
+            a[t:t + k, 0] = rng.uniform(*RUN_SPEED, min(k, n - t))
             t += k
             if t < n:
                 a[t, 1] = rng.uniform(-W_MAX, W_MAX)
