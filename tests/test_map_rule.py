@@ -2,11 +2,10 @@
 from __future__ import annotations
 
 import pytest
+from test_verdicts import blur_free_rows
 
 from src.measures import map_rule as M
 from src.measures import verdicts as V
-
-from test_verdicts import blur_free_rows
 
 
 def map_rows(passage_iw, passage_sm=1.1, knows=True, seeds=range(3), free=0.6):
