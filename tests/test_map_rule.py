@@ -54,3 +54,53 @@ def test_the_descriptive_readings_are_paired_differences():
     assert d["motion_middle"] == pytest.approx([0.0] * 3) and d["motion_passage"] == pytest.approx([0.0] * 3)
     assert d["error_middle"] == pytest.approx([0.8 - 2.0] * 3) and d["error_passage"] == pytest.approx([0.0] * 3)
     assert set(d) == set(M.DESCRIBED)
+
+
+def test_the_tables_give_the_map_verdict_beside_every_wall_verdict():
+    from src.experiments.investigate_tables import described_rows, verdict_row
+    from src.experiments.investigate_tables import map_rows as map_table
+
+    rows = [dict(r, setting="told") for r in map_rows(1.0)] + [dict(r, setting="warp") for r in map_rows(0.2)]
+    v = {s: verdict_row(rows, s) for s in ("told", "warp")}
+    assert v["told"]["verdict"] == V.PASSES and v["told"]["map verdict"] == V.PASSES
+    assert v["warp"]["verdict"] == V.PASSES and v["warp"]["map verdict"] == V.FAILS
+    m = {r["rung"]: r for r in map_table(rows, ["told", "warp", "never-run"])}
+    assert set(m) == {"told", "warp"} and m["warp"]["map verdict"] == V.FAILS and m["warp"]["wall verdict"] == V.PASSES
+    d = {r["rung"]: r for r in described_rows(rows, ["told"])}
+    assert d["told"]["prediction error / copying's at stops at the invisible wall, iw - simple"] == "-1.20 ± 0.00"
+
+
+def test_a_run_its_cap_ended_is_never_called_converged():
+    """'N (cap)' for a run whose epoch cap ended it, the bare number for one early stopping ended."""
+    from src.experiments.investigate_tables import capped_runs, epochs_cell
+
+    rows = [dict(setting="s", room="invisible_wall", actions="real", seed=0, epochs_run=60, stopped="epochs"),
+            dict(setting="s", room="invisible_wall", actions="real", seed=1, epochs_run=27, stopped="patience"),
+            dict(setting="s", room="simple", actions="real", seed=0, epochs_run=60, stopped="epochs"),
+            dict(setting="s", room="simple", actions="real", seed=1, epochs_run=60, stopped="epochs")]
+    assert epochs_cell(rows, "s") == "invisible_wall 60 (cap), 27; simple 60 (cap) x 2"
+    assert [(r["room"], r["seed"]) for r in capped_runs(rows, "s")] == [("invisible_wall", 0), ("simple", 0), ("simple", 1)]
+
+
+def test_the_experience_fit_by_hand():
+    """d = 0.6 - 0.1 log10 L through L = 10^3, 10^4, 10^5 crosses 0 at L = 10^6; a rising or flat d never
+    does; a series already below 0 has no crossing ahead of it."""
+    from src.measures.experience import fit_log
+
+    f = fit_log([1e3, 1e4, 1e5], [0.3, 0.2, 0.1])
+    assert f["a"] == pytest.approx(0.6) and f["b"] == pytest.approx(-0.1) and f["at_zero"] == pytest.approx(1e6)
+    assert fit_log([1e3, 1e4], [0.1, 0.2])["at_zero"] is None
+    assert fit_log([1e3, 1e4], [-0.1, -0.2])["at_zero"] is None
+    assert fit_log([1e3, 1e3], [0.1, 0.2])["at_zero"] is None
+
+
+def test_the_experience_series_reads_the_rule_per_seed():
+    from src.measures.experience import experience
+
+    rows = [dict(r, setting="a", walk_stops_middle=100 + r["seed"]) for r in blur_free_rows(knows=False)]
+    rows += [dict(r, setting="b", walk_stops_middle=1000 + r["seed"]) for r in blur_free_rows(knows=True)]
+    e = experience(rows, [("a", 30_000), ("b", 300_000), ("c", 1_000_000)])
+    assert {p["setting"] for p in e["points"]} == {"a", "b"} and len(e["points"]) == 6
+    assert e["by_steps"]["b"] < 0 and e["by_steps"]["at_zero"] is not None
+    assert 30_000 < e["by_steps"]["at_zero"] < 300_000, "the line crosses 0 between the two lengths"
+    assert [p["stops"] for p in e["points"] if p["setting"] == "a"] == [100, 101, 102]

@@ -240,7 +240,7 @@ def test_an_upgraded_row_is_the_row_a_fresh_measure_gives(overrides):
 
     run = train_run(TrainConfig(room="invisible_wall", steps=600, epochs=1, threads=1, **overrides))
     fresh = measure("s", run, 900)
-    stale = dict(fresh, cf_outer=9.0, perfect_outer=9.0, cf_middle=9.0, best_epoch=99)   # what version 2 got wrong
+    stale = dict(fresh, cf_outer=9.0, perfect_outer=9.0, cf_middle=9.0, best_epoch=99, probe_version=2)   # what version 2 got wrong
     again = upgrade("s", run, stale, 900)
     if not overrides:   # a plain run's other groups did not change: kept, not measured again
         assert again["cf_middle"] == 9.0
@@ -253,6 +253,27 @@ def test_an_upgraded_row_is_the_row_a_fresh_measure_gives(overrides):
             assert again[key] == pytest.approx(value, nan_ok=True, rel=1e-12), key
     if overrides:
         assert "cf_flag_middle" in fresh and "train_cf_free" in fresh
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("policy", ["random", "runs"])
+def test_a_version_3_row_gets_the_passage_group_and_a_runs_walk_its_twin(policy):
+    """3 -> 4: a row without the passage group gets it, and keeps every other group's reading; a run of
+    forward runs, whose twin is now its walk's smallest move (5 px), is read again in every group."""
+    from src.experiments.investigate_measure import measure, upgrade
+    from src.learning.config import TrainConfig
+    from src.learning.train import train as train_run
+
+    run = train_run(TrainConfig(room="invisible_wall", steps=600, epochs=1, threads=1, policy=policy))
+    fresh = measure("s", run, 900)
+    stale = {k: (9.0 if k.startswith("cf_") else v) for k, v in fresh.items() if not k.endswith("_passage")}
+    again = upgrade("s", run, dict(stale, probe_version=3), 900)
+    assert set(again) == set(fresh)
+    assert again["cf_passage"] == pytest.approx(fresh["cf_passage"], nan_ok=True)
+    if policy == "runs":
+        assert again["cf_free"] == pytest.approx(fresh["cf_free"]) and again["cf_free"] != 9.0
+    else:
+        assert again["cf_free"] == 9.0, "a random walk's groups are kept, not read again"
 
 
 def test_probe_walks_follow_the_body_and_the_policy():

@@ -182,7 +182,7 @@ def test_the_chapters_tables_say_what_the_verdicts_say():
     assert ladder["30k-16d"]["verdict"] == V.NO_PRECONDITION and ladder["30k-16d"]["labels"] == "label-free"
     assert ladder["told"]["seeds used"] == "0, 1, 2" and ladder["told"]["seeds dropped"] == "none"
     assert [r["windows"] for r in readings(rows, "told")] == ["free moves", "stops at the invisible wall",
-                                                               "stops at a visible wall"]
+                                                               "stops at a visible wall", "free moves through the passage"]
     assert error_against_copying(rows, ["told"])[0]["model / copying"] == "0.7 ± 0.0"
     assert overview(blur_free_rows("10k-3d"))[0]["verdict"] == V.PASSES
     assert overview(blur_free_rows("10k-3d", knows=False))[0]["verdict"] == V.FAILS

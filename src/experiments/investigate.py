@@ -75,11 +75,12 @@ PARTS = ("counts", "scale", "variants", "coverage", "ladder", "attribution", "wa
 SHARE_SETTINGS = ("10k-3d", "30k-16d", "told-fit", "pose-fit", "pose-fit-bumps", "panoramic-fit", "fit") + tuple(WARP) + tuple(BETWEEN)
 """Where the loss lies is measured on the paper's setting and on every rung the chapters argue
 from (the invisible_wall models)."""
-PROBE_VERSION = 3
+PROBE_VERSION = 4
 """Version of what ``probe.json`` holds: 2 adds the counterfactual reading and the perfect
 predictor's; 3 the history fields, the visible-wall group read with the full move stopped one
 body radius from the wall, a told run's twin with the stop flag off (and ``cf_flag`` beside it),
-and a run of another policy read on its own policy's probe walk. A version-2 row is upgraded
+and a run of another policy read on its own policy's probe walk; 4 the passage group and, for a
+walk of forward runs, the twin at the smallest move it commands. A version-2 or -3 row is upgraded
 from the run's weights (:func:`upgrade`); an older one is measured again."""
 PROBE_KEY = ("setting", "room", "actions", "seed")
 COUNT_KEY = ("policy", "seed", "steps")
@@ -188,7 +189,7 @@ def run_all(a: InvestigateArgs, client=None) -> None:
             continue
         candidates = ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]
         found = find_run(config, candidates)
-        old = stored if found is not None and stored is not None and stored.get("probe_version") == 2 else None
+        old = stored if found is not None and stored is not None and stored.get("probe_version") in (2, 3) else None
         todo.append((label, config, found, a.probe_steps, a.device, old, str(checkpoint_path(folder))))
         names.append(f"{label}/{run_name(room, actions, seed)}")
 

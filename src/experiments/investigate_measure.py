@@ -99,21 +99,34 @@ def probe_row(label: str, run, probe_steps: int, groups=GROUPS) -> dict:
 
 
 def upgrade(label: str, run, old: dict, probe_steps: int) -> dict:
-    """A row measured by probe version 2, brought to :data:`PROBE_VERSION` from the run's weights
-    without measuring again what did not change (its metrics, and the groups whose reading is
-    the same): the history fields; the visible-wall group (its full-move image now stops one
-    body radius from the wall); every group of a told run (its v = 0 twin now has the stop flag
-    off) and of a run trained on another policy (now read on its own policy's walk, the random
-    walk's readings kept as ``random_*``). The same cells as :func:`measure` would give."""
+    """A row measured by an older probe version (``old["probe_version"]``, 2 or 3), brought to
+    :data:`src.experiments.investigate.PROBE_VERSION` from the run's weights without measuring again
+    what did not change (its metrics, and the groups whose reading is the same). The same cells as
+    :func:`measure` would give.
+
+    - 2 -> 3: the history fields; the visible-wall group (its full-move image now stops one body
+      radius from the wall); every group of a told run (its v = 0 twin now has the stop flag off) and
+      of a run trained on another policy (now read on its own policy's walk, the random walk's
+      readings kept as ``random_*``);
+    - 3 -> 4: the passage group (free moves through the gap); every group of a run whose walk never
+      commands a move of length 0 (forward runs: its twin is now the smallest move it commands,
+      :meth:`src.learning.config.TrainConfig.twin`)."""
+    version = old.get("probe_version", 3)
     row = {k: v for k, v in old.items() if k not in ("identity", "probe_version")}
-    row.update(history_fields(run.history))
     config = run.config
-    if config.policy != "random":   # its readings until now were those of the random walk
-        row.update({f"random_{k}_{g}": old[f"{k}_{g}"] for g in GROUPS for k in READINGS if f"{k}_{g}" in old})
-    row.update(probe_row(label, run, probe_steps, GROUPS if config.stop_input else ("outer",)))
-    if config.policy != "random" and not config.stop_input:   # the other groups on its own policy's walk
-        walk, room = probe_walk(config, probe_steps)
-        row.update(_readings(behavioural_test(run.model, walk, config, room, groups=("middle", "free"))))
+    if version == 2:
+        row.update(history_fields(run.history))
+        if config.policy != "random":   # its readings until now were those of the random walk
+            row.update({f"random_{k}_{g}": old[f"{k}_{g}"] for g in GROUPS for k in READINGS if f"{k}_{g}" in old})
+        row.update(probe_row(label, run, probe_steps, GROUPS if config.stop_input else ("outer",)))
+        if config.policy != "random" and not config.stop_input:   # the other groups on its own policy's walk
+            walk, room = probe_walk(config, probe_steps)
+            row.update(_readings(behavioural_test(run.model, walk, config, room, groups=("middle", "free"))))
+    # 3 -> 4 (a version-2 row above already has every group of a told or other-policy run)
+    if config.twin_v > 0:
+        row.update(probe_row(label, run, probe_steps))
+    elif "cf_passage" not in row:
+        row.update(probe_row(label, run, probe_steps, ("passage",)))
     return row
 
 

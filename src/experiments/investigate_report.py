@@ -20,8 +20,10 @@ from ..measures.verdicts import (
     wall_test,
 )
 from .investigate_tables import stops_per_10k
+from .map_report import described_sentence, ends_sentence, experience_lines, map_sentence
 from .settings import (
     ATTRIBUTION,
+    BETWEEN,
     COUNT_LENGTHS,
     DESCRIBE,
     INVESTIGATION,
@@ -60,7 +62,7 @@ def findings(rows, count_rows, cov_rows) -> list[str]:
         broken = collapsed(rows, setting)
         if broken:
             line += (f" {len(broken)} run{'s' if len(broken) > 1 else ''} of this setting collapsed (validation MSE above "
-                     "1.5 times that of copying o_14): " + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}"
+                     "1.5 times that of copying o_{n-1}): " + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}"
                                                                      for r in broken) + ".")
         if setting in REPLICATIONS:
             lo, hi = REPLICATIONS[setting]
@@ -121,9 +123,11 @@ def blur_free(rows, setting: str) -> str:
     if tw["invisible_wall"]["ok"] is None:
         return ""
     iw = select(rows, setting=setting, room="invisible_wall", actions="real")
-    text = (f" **Blur-free verdict: {t['verdict']}.** Free moves (the precondition, on both twins): invisible_wall "
+    text = (f" **Blur-free verdict: {t['verdict']}.**" + map_sentence(rows, setting)
+            + f" Free moves (the precondition, on both twins): invisible_wall "
             f"{fmt(tw['invisible_wall']['cf'], 2)}, simple {fmt(tw['simple']['cf'], 2)}, against the perfect "
-            f"predictor's {fmt(tw['invisible_wall']['perfect'], 2)}; invisible-wall stops "
+            f"predictor's {fmt(tw['invisible_wall']['perfect'], 2)}; as a share of the perfect predictor's, invisible_wall "
+            f"{fmt(tw['invisible_wall']['share'], 2)}, simple {fmt(tw['simple']['share'], 2)}; invisible-wall stops "
             f"{fmt([r['cf_middle'] for r in iw], 2)}, visible-wall stops {fmt([r['cf_outer'] for r in iw], 2)}. "
             f"Stop-to-free ratio on seeds {', '.join(str(s) for s in k['seeds']) or 'none'}: invisible_wall "
             f"{fmt(k['iw'], 2)}, simple {fmt(k['simple'], 2)}, perfect {fmt(k['perfect'], 2)}; invisible_wall - halfway "
@@ -135,7 +139,7 @@ def blur_free(rows, setting: str) -> str:
     if improving:
         text += (" Still improving when training ended: "
                  + ", ".join(f"{r['room']} {r['actions']} seed {r['seed']}" for r in improving) + ".")
-    return text + own_policy(rows, setting)
+    return text + ends_sentence(rows, setting) + described_sentence(rows, setting) + own_policy(rows, setting)
 
 
 def ladder(rows, rungs=None) -> list[str]:
@@ -170,6 +174,13 @@ def walk_reading(rows, setting: str, baseline: str = "warp") -> str:
         return ""
     return (f" Stops at the invisible wall per 10,000 steps of its training walk: {fmt(stops, 0)}"
             f" (the random policy's walk, `{baseline}`: {fmt(stops_per_10k(rows, baseline), 0)}).")
+
+
+def weights_kept(row) -> bool:
+    """Does the run folder a row names (``source``) hold the run's weights?"""
+    from pathlib import Path
+
+    return bool(row.get("source")) and (Path(row["source"]) / "model.pt").is_file()
 
 
 TABLE_KEYS = ("best_val", "motion_middle", "motion_outer", "motion_free", "cf_middle", "cf_free", "pred_mse_middle",
@@ -230,10 +241,16 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
     lines += ["## Findings", ""] + [f"- {f}" for f in findings(rows, count_rows, cov_rows)] + [""]
     old = [r for r in rows if not isinstance(r.get("cf_free"), (int, float)) or r["cf_free"] != r["cf_free"]]
     if old:
-        kinds = sorted({f"{r['setting']} ({r['actions']})" for r in old})
-        lines += [f"**Not read blur-free:** {len(old)} runs of these tables come from an earlier release whose weights "
-                  "were not kept, and were not trained again: " + ", ".join(kinds) + ". They keep their motion-fraction "
-                  "readings; the blur-free sentences above use only the runs that have one.", ""]
+        kept = [r for r in old if weights_kept(r)]
+        gone = [r for r in old if not weights_kept(r)]
+        if gone:
+            kinds = sorted({f"{r['setting']} ({r['actions']})" for r in gone})
+            lines += [f"**Not read blur-free:** {len(gone)} runs of these tables come from an earlier release whose "
+                      "weights were not kept, and were not trained again: " + ", ".join(kinds) + ". They keep their "
+                      "motion-fraction readings; the blur-free sentences above use only the runs that have one.", ""]
+        if kept:
+            kinds = sorted({f"{r['setting']} ({r['actions']})" for r in kept})
+            lines += [f"**Weights kept, not read blur-free yet:** {len(kept)} runs: " + ", ".join(kinds) + ".", ""]
     share_settings = [s for s in SETTINGS if any(r.get("setting", "10k-3d") == s for r in share_rows)]
     if share_settings:
         lines += ["## The loss at stake", "",
@@ -257,13 +274,12 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
     if len(parts) > 1:
         lines += ["## The fitted bundle taken apart", "",
                   "Rung 0 (`30k-16d`, label-free, 14 epochs) with each part of the fitted bundle (a decoder that sees "
-                  "the last image, moves weighted 10x, training to convergence), alone, together and in pairs: which "
+                  "the last image, moves weighted 10x, training with early stopping), alone, together and in pairs: which "
                   "one makes a model predict moves (the precondition)?", ""]
         lines += [f"- {r}" for r in parts] + [""]
     missing = not_run(rows, ATTRIBUTION)
     if rungs and missing:
-        lines += [f"**The fitted bundle taken apart:** not trained: {', '.join(missing)} (the CPU's time went to the "
-                  "warp ladder first).", ""]
+        lines += [f"**The fitted bundle taken apart:** not trained: {', '.join(missing)}.", ""]
     warp = ladder(rows, tuple(WARP))
     if warp:
         lines += ["## The warp ladder", "",
@@ -272,7 +288,20 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
         lines += [f"- {r}" for r in warp] + [""]
         missing = not_run(rows, WARP)
         if missing:
-            lines += [f"Not trained (a 2-core CPU; the rungs above came first): {', '.join(missing)}.", ""]
+            lines += [f"Not trained: {', '.join(missing)}.", ""]
+    between = ladder(rows, tuple(BETWEEN))
+    if between:
+        lines += ["## Between the told answer and the pose", "",
+                  "On the warp body with sticky walls and the panoramic camera (`warp-sticky-panoramic`, where knowing "
+                  "the wall is worth most), each privileged input computed in the model's own room: the pose, the "
+                  "clearance ahead (how far the body can travel along its heading before it touches a wall: a number, "
+                  "not the outcome), the pose through a deeper head, the pose as Fourier features; and how much "
+                  "experience the pose needs, with the label-free rung at the same lengths.", ""]
+        lines += [f"- {r}" for r in between] + [""]
+        lines += [f"- {r}" for r in experience_lines(rows)] + [""]
+        missing = not_run(rows, BETWEEN)
+        if missing:
+            lines += [f"Not trained: {', '.join(missing)}.", ""]
     if rungs or warp:
         lines += [prize_outcome(rows), ""]
     lines += ["## Runs", "", "| setting | room | actions | " + " | ".join(f"`{k}`" for k in TABLE_KEYS) + " |",
@@ -293,7 +322,11 @@ def summary_markdown(rows, count_rows, cov_rows, probe_steps: int = PROBE_STEPS,
     lines += ["", "Motion fraction: projection of (prediction - o_{n-1}) on (image at the commanded, unblocked pose - "
               "o_{n-1}), pooled over windows; 0 = predicts no change, 1 = predicts the full move. It credits a blurred "
               "copy of o_{n-1} with motion. Blur-free reading: the same projection of (prediction - the same model's "
-              "prediction with the last move's v set to 0). A stop is a move the wall cut to less than half of v.", ""]
+              "prediction for its twin, the last move's v set to the smallest its walk commands: 0 on the random walk, "
+              "5 px on forward runs, the reading rescaled by (v - v_0) / v). A stop is a move the wall cut to less than "
+              "half of v. Passage: free moves that cross x = 100 through the gap. Map verdict: the wall test passes and "
+              "the invisible_wall model's passage-to-free ratio keeps more than half of the simple model's (paired by "
+              "seed, 95 % interval above 0); otherwise the wall test's verdict.", ""]
     return "\n".join(lines)
 
 

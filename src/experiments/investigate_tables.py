@@ -9,17 +9,19 @@ from __future__ import annotations
 
 from ..figures.display import cell
 from ..measures.probe import weighted_share
+from ..measures.map_rule import DESCRIBED, described, map_test
 from ..measures.stats import select
 from ..measures.verdicts import improving_runs, wall_test
 from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, SETTINGS, privileged
 
-GROUP_NAMES = {"free": "free moves", "middle": "stops at the invisible wall", "outer": "stops at a visible wall"}
+GROUP_NAMES = {"free": "free moves", "middle": "stops at the invisible wall", "outer": "stops at a visible wall",
+               "passage": "free moves through the passage"}
 SHARE_NAMES = {"stop_middle": "stops at the invisible wall", "stop_outer": "stops at a visible wall",
                "free": "free forward moves", "slide": "moves that slid along a wall", "turn": "turns"}
 
 
 def _values(rows, key, **fields):
-    return [r[key] for r in select(rows, **fields)]
+    return [r[key] for r in select(rows, **fields) if key in r]
 
 
 def readings(rows, setting: str, actions: str = "real") -> list[dict]:
@@ -65,6 +67,27 @@ def _by_room(runs) -> str:
     return "; ".join(f"{room} {', '.join(ss)}" for room, ss in seeds.items()) or "none"
 
 
+def capped_runs(rows, setting: str, actions: str = "real") -> list[dict]:
+    """Runs of ``setting`` that ended at their epoch cap (``stopped`` is not "patience"): trained N epochs
+    (cap), never "converged", in a fixed order."""
+    return sorted((r for r in select(rows, setting=setting, actions=actions) if r.get("stopped") != "patience"),
+                  key=lambda r: (r["room"], r["seed"]))
+
+
+def epochs_cell(rows, setting: str, actions: str = "real") -> str:
+    """How the runs of ``setting`` ended, as one cell: 'N epochs (cap)' for every run its cap ended,
+    'N' for every run early stopping ended (its validation loss improved less than the set amount over
+    the last epochs), by room: 'invisible_wall 60 (cap), 27; simple 60 (cap) x 3'."""
+    by = {}
+    for r in sorted(select(rows, setting=setting, actions=actions), key=lambda r: (r["room"], r["seed"])):
+        if isinstance(r.get("epochs_run"), (int, float)) and r["epochs_run"] == r["epochs_run"]:
+            n = int(r["epochs_run"])
+            by.setdefault(r["room"], []).append(f"{n} (cap)" if r.get("stopped") != "patience" else f"{n}")
+    def short(cells):
+        return f"{cells[0]} x {len(cells)}" if len(set(cells)) == 1 and len(cells) > 1 else ", ".join(cells)
+    return "; ".join(f"{room} {short(c)}" for room, c in by.items()) or "not recorded"
+
+
 def verdict_row(rows, setting: str, actions: str = "real") -> dict:
     """The blur-free verdict of one setting as table cells (:func:`src.measures.verdicts.wall_test`):
     the precondition on each twin (its free-move reading), the stop-to-free ratios, the
@@ -74,15 +97,50 @@ def verdict_row(rows, setting: str, actions: str = "real") -> dict:
     tw, k = t["precondition"]["twins"], t["rule"]
     dropped = _by_room((room, s) for room, seeds in t["dropped"].items() for s in seeds)
     improving = _by_room((r["room"], r["seed"]) for r in improving_runs(select(rows, actions=actions), setting))
+    m = map_test(rows, setting, actions)
     return {"setting": setting,
             "free moves, invisible_wall": cell(tw["invisible_wall"]["cf"], 2),
             "free moves, simple": cell(tw["simple"]["cf"], 2),
+            "of the perfect predictor's, invisible_wall": cell(tw["invisible_wall"]["share"], 2),
+            "of the perfect predictor's, simple": cell(tw["simple"]["share"], 2),
             "ratio, invisible_wall": cell(k["iw"], 2), "ratio, simple": cell(k["simple"], 2),
             "ratio, perfect": cell(k["perfect"], 2),
             "iw - halfway (the rule)": cell(k["d"], 2),
             "secondary: iw - simple": cell(k["vs_simple"], 2),
             "verdict": t["verdict"] or "not run",
-            "seeds used": _seeds(k["seeds"]), "seeds dropped": dropped, "still improving": improving}
+            "passage / free, invisible_wall": cell(m["rule"]["iw"], 2), "passage / free, simple": cell(m["rule"]["simple"], 2),
+            "map verdict": m["verdict"] or "not run",
+            "seeds used": _seeds(k["seeds"]), "seeds dropped": dropped, "still improving": improving,
+            "epochs": epochs_cell(rows, setting, actions)}
+
+
+def map_rows(rows, settings, actions: str = "real") -> list[dict]:
+    """Per setting of ``settings`` that was run: the wall verdict, the passage test
+    (:func:`src.measures.map_rule.map_test`: each model's passage-to-free ratio, the rule's m =
+    iw - half of simple's) and the map verdict beside it."""
+    out = []
+    for s in settings:
+        if not select(rows, setting=s, room="invisible_wall", actions=actions):
+            continue
+        m = map_test(rows, s, actions)
+        out.append({"rung": s, "map verdict": m["verdict"], "wall verdict": m["wall"]["verdict"],
+                    "passage / free, invisible_wall": cell(m["rule"]["iw"], 2),
+                    "passage / free, simple": cell(m["rule"]["simple"], 2),
+                    "iw - half of simple's (the rule)": cell(m["rule"]["m"], 2),
+                    "windows through the passage": cell(_values(select(rows, setting=s, room="invisible_wall",
+                                                                        actions=actions), "windows_passage"), 0)})
+    return out
+
+
+def described_rows(rows, settings, actions: str = "real") -> list[dict]:
+    """Per setting: the descriptive readings beside the rule (:func:`src.measures.map_rule.described`),
+    invisible_wall model minus simple model, paired by seed: never a verdict."""
+    out = []
+    for s in settings:
+        if select(rows, setting=s, room="invisible_wall", actions=actions):
+            d = described(rows, s, actions)
+            out.append({"rung": s, **{DESCRIBED[k] + ", iw - simple": cell(d[k], 2) for k in DESCRIBED}})
+    return out
 
 
 def overview(rows, settings=None) -> list[dict]:
@@ -185,5 +243,5 @@ def count_rows(counts, policy: str = "random") -> list[dict]:
     return out
 
 
-__all__ = ["readings", "error_against_copying", "verdict_row", "overview", "ladder_rows", "describe", "share_rows", "count_rows", "stops_per_10k", "stake_rows",
+__all__ = ["capped_runs", "epochs_cell", "map_rows", "described_rows", "readings", "error_against_copying", "verdict_row", "overview", "ladder_rows", "describe", "share_rows", "count_rows", "stops_per_10k", "stake_rows",
            "GROUP_NAMES", "SHARE_NAMES"]

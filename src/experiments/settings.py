@@ -39,20 +39,21 @@ LADDER_BASE = dict(steps=30_000, epochs=EPOCHS[30_000], state_dim=16)
 """Every rung of the ladder: 30,000 steps (14 epochs) and a 16-d state, so that the state can
 hold a pose beside the image; its rung 0 is the setting ``30k-16d``."""
 CONVERGE = dict(epochs=60, patience=6)
-"""Trained to convergence: early stopping once 6 epochs in a row fail to improve the validation
-loss by more than 0.1 %, within at most 60 epochs (30,000 steps; :data:`CONVERGE_100K` at
+"""Trained with early stopping: a run ends once 6 epochs in a row fail to improve the validation
+loss by more than 0.1 %, or at its cap of 60 epochs (30,000 steps; :data:`CONVERGE_100K` at
 100,000). A run that reaches the bound still improving is flagged in every table."""
 CONVERGE_100K = dict(epochs=30, patience=4)
+"""At 100,000 steps: at most 30 epochs, patience 4."""
 CONVERGE_300K = dict(epochs=15, patience=3)
 """At 300,000 steps an epoch is ten 30,000-step epochs' worth of updates: at most 15 epochs, patience 3."""
 FIT = dict(skip=True, weighting="moves", **CONVERGE)
 """What lets the model predict part of each forward move (found on the ladder's first rungs):
-the decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, and training to
-convergence. :data:`ATTRIBUTION` takes the bundle apart."""
+the decoder sees o_{n-1} (a skip), windows ending in a forward move weigh 10x, and training with
+early stopping (:data:`CONVERGE`). :data:`ATTRIBUTION` takes the bundle apart."""
 FIT_40 = dict(skip=True, weighting="moves", epochs=40)
 """The fitted bundle as first trained, for 40 epochs (12 at 100,000 steps) and no early stop:
-pose-fit and the panoramic fitted rungs were not trained again to convergence (the CPU went to
-the warp ladder); their tables flag the runs that were still improving."""
+pose-fit and the panoramic fitted rungs are trained this way; their tables flag the runs that were
+still improving."""
 LADDER = {
     "told": dict(LADDER_BASE, stop_input=True),
     "told-change": dict(LADDER_BASE, stop_input=True, weighting="change"),
@@ -86,8 +87,8 @@ three parts alone, all three (``fit``), and each pair: which makes a model predi
 WARP_BASE = dict(LADDER_BASE, decoder="warp", weighting="moves", **CONVERGE)
 """Rung 0 of the warp ladder: the warp decoder (it moves o_{n-1} by a 1-D displacement field,
 plus a small colour residual, instead of painting o_n), 30,000 steps, a 16-d state, windows
-ending in a forward move weighted 10x (the agent's own command: label-free), trained to
-convergence."""
+ending in a forward move weighted 10x (the agent's own command: label-free), trained with early
+stopping (:data:`CONVERGE`: at most 60 epochs)."""
 TEXTURE = 8.0
 """Stripe width (px) of the textured walls (two shades of each wall's colour)."""
 ROLLOUT = 4
@@ -177,19 +178,19 @@ DESCRIBE = {
     "privileged-bumps-fog-runs": "the same positive control with fog-runs' camera and policy, the best-localised setting",
     "told": "LADDER 1, privileged: told the answer, one extra input per step that is 1 where the move was stopped by the middle wall",
     "told-change": "LADDER 1 with rung 7's loss: told the answer, each window's loss divided by the change it saw",
-    "told-fit": "LADDER 1, fitted: told the answer, a decoder that sees the last image, moves weigh 10x, trained to convergence",
+    "told-fit": "LADDER 1, fitted: told the answer, a decoder that sees the last image, moves weigh 10x, trained with early stopping",
     "pose-fit": "LADDER 2, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x, 40 epochs",
-    "pose-fit-bumps": "LADDER 3, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x and a stop at the middle wall 20x, trained to convergence",
+    "pose-fit-bumps": "LADDER 3, fitted: the pose as input, a decoder that sees the last image, moves weigh 10x and a stop at the middle wall 20x, trained with early stopping",
     "panoramic-fit": "LADDER 5, fitted, label-free: the panoramic camera, a decoder that sees the last image, moves weigh 10x, 40 epochs",
     "panoramic-fit-100k": "LADDER 6, fitted, label-free: as panoramic-fit with 100,000 steps (12 epochs)",
     "skip": "the fitted bundle's first part alone, label-free: a decoder that sees the last image (rung 0 otherwise)",
     "moves": "the second part alone, label-free: windows ending in a forward move weigh 10x",
-    "converged": "the third part alone, label-free: rung 0 trained to convergence",
+    "converged": "the third part alone, label-free: rung 0 trained with early stopping",
     "skip-moves": "the first two parts, label-free: the skip and moves weighted 10x, 14 epochs",
-    "skip-converged": "the skip, trained to convergence, label-free",
-    "moves-converged": "moves weighted 10x, trained to convergence, label-free",
-    "fit": "all three parts, label-free, the paper's camera: the skip, moves weighted 10x, trained to convergence",
-    "warp": "WARP 0, label-free: the warp decoder (it moves the last image instead of painting the next), moves weigh 10x, trained to convergence",
+    "skip-converged": "the skip, trained with early stopping, label-free",
+    "moves-converged": "moves weighted 10x, trained with early stopping, label-free",
+    "fit": "all three parts, label-free, the paper's camera: the skip, moves weighted 10x, trained with early stopping",
+    "warp": "WARP 0, label-free: the warp decoder (it moves the last image instead of painting the next), moves weigh 10x, trained with early stopping",
     "warp-told": "WARP, privileged: told the answer (the stop flag), the sanity ceiling",
     "warp-sticky": "WARP, label-free: sticky walls (a move into a wall ends where the body touches it, no slide)",
     "warp-panoramic": "WARP, label-free: the panoramic camera",

@@ -9,8 +9,8 @@ copying), never a verdict. Rows as in ``probe.csv`` (:mod:`src.measures.verdicts
 """
 from __future__ import annotations
 
-from .stats import above_zero, paired
-from .verdicts import FAILS, MIN_SEEDS, PASSES, ratio, too_few_seeds, wall_test
+from .stats import above_zero
+from .verdicts import FAILS, MIN_SEEDS, PASSES, by_seed, ratio, too_few_seeds, wall_test
 
 
 def passage_ratio(rows, setting: str, room: str, actions: str = "real") -> dict:
@@ -75,21 +75,19 @@ def described(rows, setting: str, actions: str = "real") -> dict:
     the raw motion fraction (``motion_<group>``, blur included) and the error relative to copying
     o_{n-1} (``pred_mse_<group> / copy_mse_<group>``), at stops and in the passage. So an effect the
     rule cannot see (a model that predicts less motion into the wall without predicting motion in
-    proportion to v) is on the page. Descriptive: never a verdict. ``{key: [differences]}``."""
-    def rel(group):
-        out = []
-        for r in rows:
-            p, c = r.get(f"pred_mse_{group}"), r.get(f"copy_mse_{group}")
-            if isinstance(p, (int, float)) and isinstance(c, (int, float)) and c == c and c > 0:
-                out.append(dict(r, **{f"error_{group}": p / c}))
-        return out
+    proportion to v) is on the page. Descriptive: never a verdict. ``{key: [differences]}`` over the
+    seeds both models have a finite reading for."""
+    def reading(room, key):
+        f = dict(setting=setting, room=room, actions=actions)
+        if key.startswith("motion"):
+            return by_seed(rows, key, **f)
+        group = key.split("_", 1)[1]
+        pred, copy = by_seed(rows, f"pred_mse_{group}", **f), by_seed(rows, f"copy_mse_{group}", **f)
+        return {s: pred[s] / copy[s] for s in set(pred) & set(copy) if copy[s] > 0}
     out = {}
     for key in DESCRIBED:
-        group = key.split("_", 1)[1]
-        pool = rel(group) if key.startswith("error") else rows
-        d = paired(pool, key, dict(setting=setting, room="invisible_wall", actions=actions),
-                   dict(setting=setting, room="simple", actions=actions))
-        out[key] = list(d.values())
+        iw, sm = reading("invisible_wall", key), reading("simple", key)
+        out[key] = [iw[s] - sm[s] for s in sorted(set(iw) & set(sm))]
     return out
 
 
