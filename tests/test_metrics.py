@@ -268,3 +268,43 @@ def test_positions_in_wrong_units_and_bad_arguments():
         M.geodesic_distance([1, 2, 3], [4, 5, 6], "wall")
     with pytest.raises(src.InputError, match="bins must be three"):
         M.cell_means(poses, poses, bins=(4, 4))
+
+
+# ------------------------------------------------------------------ the readings by hand (issue 25)
+def test_decoding_r2_is_one_minus_the_residual_over_the_truth_s_variance(monkeypatch):
+    """R² = 1 - sum (y - y_hat)^2 / sum (y - mean y)^2 of the truth y, by hand on predictions we choose
+    (cv_predict replaced): x = 10 .. 29 (sum of squares about the mean 665) predicted 1 px too high in the
+    first half and 1 px too low in the second (residual 20) reads 1 - 20 / 665; the swapped form divides
+    by the prediction's own sum of squares, 665 + 20 - 2 * 100 = 485, and would read 1 - 20 / 485."""
+    import src.measures.metrics as metrics
+
+    x = np.arange(10.0, 30.0)
+    poses = np.column_stack([x, x + 50, np.zeros(20)])
+
+    def fake(z, Y, model, folds, seed):
+        pred = Y.copy()
+        pred[:, 0] = x + np.where(np.arange(20) < 10, 1.0, -1.0)
+        return pred
+    monkeypatch.setattr(metrics, "cv_predict", fake)
+    r = metrics.decoding_r2(np.zeros((20, 2)), poses, folds=2, k=1, max_points=None)
+    assert r["r2_x_linear"] == pytest.approx(1 - 20 / 665) and r["r2_y_linear"] == pytest.approx(1.0)
+
+
+def test_the_wall_index_is_a_ratio_of_medians():
+    """wall_index with one distance bin is median(|z_i - z_j|, across pairs) / median(same-side pairs):
+    the distances below are chosen so that the means would give another number. Fifteen more points,
+    30 px apart and far from these, make up the 20 points the metric needs and form no pair."""
+    left = [(92.0, 40.0), (94.0, 44.0), (93.0, 48.0)]
+    right = [(106.0, 40.0), (107.0, 45.0)]
+    far = [(x, y) for y in (130.0, 160.0, 190.0) for x in (10.0, 40.0, 70.0, 130.0, 160.0)]
+    pos = np.array(left + right + far)
+    poses = np.column_stack([pos, np.zeros(len(pos))])
+    z = np.concatenate([[0.0, 1.0, 1.5, 2.0, 12.0], np.arange(15.0)])[:, None]
+    across, same = [], []
+    for i in range(5):
+        for j in range(i + 1, 5):
+            (across if (i < 3) != (j < 3) else same).append(abs(z[i, 0] - z[j, 0]))
+    want = np.median(across) / np.median(same)
+    assert abs(np.mean(across) / np.mean(same) - want) > 0.5, "the example tells medians from means"
+    r = M.wall_discontinuity(z, poses, "wall", max_dist=20.0, bins=1, min_pairs=1, min_across=1)
+    assert r["n_across"] == len(across) == 6 and r["wall_index"] == pytest.approx(want)

@@ -245,3 +245,13 @@ def test_the_loss_share_as_training_weighs_it():
     assert weighted_share(loss, "moves", "turn") == pytest.approx(0.9 / 1.9)
     assert weighted_share(loss, "moves", value=0.005) == pytest.approx(0.05 / 1.9)
     assert np.isnan(weighted_share(loss, "surprise"))
+
+
+def test_each_window_is_classified_by_its_last_action(hand):
+    """A window of N frames starting at s ends in action s + N - 2: on the hand-made walk (every window
+    but the last, so that a classification one step late reads a real step rather than failing), the
+    groups are exactly the windows of the moves drawn by hand."""
+    g = probe_groups(hand, "invisible_wall", n=N, starts=np.arange(len(hand) - N))   # windows 0 .. 15
+    assert list(g["middle"]) == list(windows(MIDDLE)) and list(g["free"]) == list(windows(FREE))
+    assert list(g["outer"]) == [] and list(g["passage"]) == []   # the outer stop ends the last window, 16
+    assert list(probe_groups(hand, "invisible_wall", n=N)["outer"]) == list(windows(OUTER))

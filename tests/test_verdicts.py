@@ -305,3 +305,55 @@ def test_the_precondition_carries_its_interval():
     p = V.predicts_motion(rows, "r")
     assert p["share"] == pytest.approx([0.5, 0.6, 0.7]) and p["interval"][0] == pytest.approx(0.6)
     assert p["interval"][1] < 0.6 < p["interval"][2] and p["interval"][3] == 3
+
+
+def test_claim_a_needs_simple_s_whole_interval_above_the_others():
+    """(a) holds only when the lower end of simple's flatness interval lies above the upper end of the
+    others': with simple's mean above the others' intervals but its interval reaching into them, it
+    does not hold (a comparison of simple's mean would call it held)."""
+    rows = []
+    for s, (a, b) in enumerate([(0.95, 0.70), (0.60, 0.72), (0.90, 0.71), (0.99, 0.69), (0.91, 0.70)]):
+        rows += [dict(room="simple", actions="real", seed=s, flatness=a)]
+        rows += [dict(room=r, actions="real", seed=s, flatness=b) for r in ("wall", "invisible_wall")]
+    from src.measures.stats import interval
+
+    sm, wl = interval([r["flatness"] for r in rows if r["room"] == "simple"]), interval([r["flatness"] for r in rows if r["room"] == "wall"])
+    assert sm[0] > wl[2] and sm[1] < wl[2], "simple's mean above wall's interval, its lower end inside it"
+    c = V.claim_flat(rows)
+    assert c["ok"] is False and c["curved"] == [False, False]
+
+
+def test_the_replication_judges_every_seed_of_its_range():
+    """replicated_cf on seeds 20-25 uses 25 too: rows of seeds 20, 21 and 25 are three seeds (a half-open
+    range would leave two, and the verdict 'cannot be judged: 2 seeds')."""
+    rows = [dict(r, seed=s) for s, t in zip((20, 21, 25), range(3))
+            for r in blur_free_rows() + control_rows([-0.42] * 3, "zero") + control_rows([-0.42, -0.4, -0.44], "shuffled")
+            if r["seed"] == t]
+    assert V.replicated_cf(rows, "r", (20, 25))["verdict"] == V.PASSES
+    assert V.replicated_cf(rows, "r", (20, 24))["verdict"] == V.too_few_seeds(2)
+
+
+def test_a_collapse_is_above_one_and_a_half_times_copying():
+    """best_val above 1.5 x copy_last is a collapse; 1.5 exactly and 1.3 are not (a threshold of 1.25
+    would flag 1.3)."""
+    rows = [dict(setting="s", room="simple", actions="real", seed=i, best_val=f * 0.1, copy_last=0.1)
+            for i, f in enumerate((1.3, 1.5, 1.51, 2.0))]
+    assert [r["seed"] for r in V.collapsed(rows, "s")] == [2, 3]
+
+
+def test_the_stake_table_reads_each_seed_s_own_shares():
+    """Each seed's weighted share is computed from its own groups: seeds whose stops carry 1, 2 and 3 %
+    of the error give three different cells' values, so the interval is not ± 0.00."""
+    from src.experiments.investigate_tables import stake_rows
+
+    rows = [dict(r, walk_steps=10_000, walk_stops_middle=100) for r in blur_free_rows("warp")]
+    shares = []
+    for s in range(3):
+        loss = dict(stop_middle=0.01 * (s + 1), stop_outer=0.02, free=0.07 - 0.01 * s, slide=0.0, turn=0.9)
+        shares += [dict(setting="warp", seed=s, group=g, windows=0.02 if g == "stop_middle" else 0.2, loss=v,
+                        stopped=0.001 * (s + 1) if g.startswith("stop") else float("nan")) for g, v in loss.items()]
+    (row,) = stake_rows(rows, shares, ["warp"])
+    from src.figures.display import cell
+
+    weighted = [100 * 10 * 0.01 * (s + 1) / (10 * 0.1 + 0.9) for s in range(3)]
+    assert row["share of the weighted loss, %"] == cell(weighted, 2) and "± 0.00" not in row["share of the weighted loss, %"]
