@@ -13,7 +13,7 @@ from ..figures.canvas import COLUMN_WIDTH, save_png
 from ..measures.stats import interval, select
 from ..measures.verdicts import knows_wall
 from ..world.trajectory import collect
-from .settings import ATTRIBUTION, COUNT_LENGTHS, INVESTIGATION, LADDER, WARP
+from .settings import ATTRIBUTION, BETWEEN, COUNT_LENGTHS, INVESTIGATION, LADDER, WARP
 
 
 def _mean_ci(values):
@@ -50,6 +50,56 @@ def ladder_figure(rows, settings=None) -> Figure | None:
     fig.legend(handles, ["invisible_wall model, free moves", "invisible_wall model, stops at the invisible wall",
                          "simple model, the same stops", "perfect predictor (open: free, filled: stops)"],
                loc="outside lower center", ncol=2, fontsize=7, frameon=False)
+    return fig
+
+
+PHONE_WIDTH = 3.6
+"""in: the width of the figures drawn for a phone's column (about 342 px on screen), so that 9 pt text
+stays above 9 px there."""
+
+
+def experience_figure(rows) -> Figure | None:
+    """How much experience would the wall take? For each series of :data:`src.experiments.settings.EXPERIENCE`
+    (the pose rung and the label-free rung on the sticky-panoramic warp body), the rule's d per seed
+    against the walk's length (top) and against the stops at the invisible wall the walk met (bottom), the
+    fitted line in log10 and its extrapolation (dashed) to d = 0, where the rule would pass."""
+    from ..measures.experience import experience
+    from .settings import EXPERIENCE, SETTINGS
+
+    series = {name: [(s, SETTINGS[s].get("steps", 30_000)) for s in ss
+                     if select(rows, setting=s, room="invisible_wall", actions="real")]
+              for name, ss in EXPERIENCE.items()}
+    series = {k: v for k, v in series.items() if v}
+    if not series:
+        return None
+    fig = Figure(figsize=(PHONE_WIDTH, 5.2), facecolor="white", layout="constrained")
+    axes = fig.subplots(2, 1)
+    for (name, ss), color in zip(series.items(), ("C0", "C1")):
+        e = experience(rows, ss)
+        for ax, key, fit in ((axes[0], "steps", e["by_steps"]), (axes[1], "stops", e["by_stops"])):
+            x = np.array([p[key] for p in e["points"]], dtype=float)
+            d = np.array([p["d"] for p in e["points"]])
+            ax.plot(x, d, "o", color=color, ms=5, label=name)
+            if fit["b"] == fit["b"]:
+                hi = max(x.max(), fit["at_zero"] or 0) * 1.3
+                grid = np.logspace(np.log10(x.min()), np.log10(hi), 50)
+                line = fit["a"] + fit["b"] * np.log10(grid)
+                inside = grid <= x.max()
+                ax.plot(grid[inside], line[inside], "-", color=color, lw=1.2)
+                ax.plot(grid[~inside], line[~inside], "--", color=color, lw=1.2)
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
+    short = FuncFormatter(lambda v, _: f"{v / 1000:g}k" if v >= 1000 else f"{v:g}")
+    for ax, label in zip(axes, ("steps of the training walk", "stops at the invisible wall in it")):
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(short)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.axhline(0, color="0.3", lw=0.8)
+        ax.set_xlabel(label, fontsize=9)
+        ax.set_ylabel("the rule's d (passes below 0)", fontsize=9)
+        ax.tick_params(labelsize=8)
+    axes[0].set_xticks(sorted({steps for ss in series.values() for _, steps in ss}))
+    axes[0].legend(fontsize=8, frameon=False)
     return fig
 
 
@@ -138,9 +188,12 @@ def draw(out: Path, rows, count_rows, cov_rows) -> None:
     if any(select(rows, setting=s) for s in ATTRIBUTION):   # not drawn for rung 0 alone
         save(ladder_figure(rows, ("30k-16d",) + tuple(ATTRIBUTION)), "attribution.png")
     save(ladder_figure(rows, tuple(WARP)) if rows else None, "warp.png")
+    if any(select(rows, setting=s) for s in BETWEEN):
+        save(ladder_figure(rows, ("warp-told", "warp-sticky-panoramic") + tuple(BETWEEN)), "between.png")
+        save(experience_figure(rows), "experience.png")
     if cov_rows:
         save(coverage_figure([collect(room, 10_000, 0) for room in ("simple", "invisible_wall")], bins=20,
                              titles=["simple, seed 0", "invisible_wall, seed 0"]), "coverage.png")
 
 
-__all__ = ["draw", "ladder_figure", "counts_figure", "differences_figure", "scale_figure"]
+__all__ = ["draw", "experience_figure", "ladder_figure", "counts_figure", "differences_figure", "scale_figure"]
