@@ -8,8 +8,8 @@ Every verdict comes from :mod:`src.measures.verdicts`; nothing here decides anyt
 from __future__ import annotations
 
 from ..figures.display import cell
-from ..measures.probe import weighted_share
 from ..measures.map_rule import DESCRIBED, described, map_test
+from ..measures.probe import weighted_share
 from ..measures.stats import select
 from ..measures.verdicts import improving_runs, wall_test
 from .settings import COUNT_LENGTHS, DESCRIBE, INVESTIGATION, LADDER, SETTINGS, privileged
