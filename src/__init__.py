@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import importlib
 
-from .version import __version__
+from .version import __version__ as __version__  # re-exported: src.__version__
 from .world.registration import register_envs
 
 _NAMES = {

@@ -62,6 +62,45 @@ def check_writable(path: str | os.PathLike) -> Path:
     return path
 
 
+def check_new_file(path: str | os.PathLike, overwrite: bool = False, how: str = "--overwrite") -> Path:
+    """Refuse, before any work, to replace an existing file unless ``overwrite`` (``how`` says
+    how to ask for it: ``--overwrite`` on the command line, ``overwrite=True`` in Python); also
+    refuse a folder where a file is wanted, and a folder that cannot be written."""
+    path = check_writable(path)
+    if path.exists() and not overwrite:
+        raise InputError(f"{path} exists; choose another name, or pass {how} to replace it")
+    return path
+
+
+def check_not_cwd(folder: str | os.PathLike, what: str = "--out") -> Path:
+    """Refuse a ``folder`` that is the current folder or holds it (``.``, ``..``, ``/``, ``~``):
+    replacing it would take the caller's own files, and a run folder is never one of them."""
+    folder = Path(folder)
+    here = Path.cwd().resolve()
+    target = folder.resolve()
+    if not str(folder) or here == target or target in here.parents:
+        raise InputError(f"{what} {str(folder) or '.'} is the current folder or holds it; give a folder of its "
+                         "own, e.g. runs/my-run")
+    return folder
+
+
+def read_json(path: str | os.PathLike):
+    """The JSON in the file ``path``, or a one-line ``corrupt: <path>`` :class:`InputError` when it
+    does not parse (a truncated or hand-edited file is named, never skipped). A missing file
+    raises FileNotFoundError: absent and corrupt are different answers."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"corrupt: {path} (it does not read: {type(err).__name__})") from None
+    try:
+        return json.loads(text)
+    except ValueError as err:
+        raise InputError(f"corrupt: {path} (not JSON: {err})") from None
+
+
 def write_json(path: str | os.PathLike, obj) -> None:
     """Write ``obj`` as indented JSON, atomically."""
     with atomic_path(path, ".json") as tmp:

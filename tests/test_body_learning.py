@@ -4,8 +4,8 @@ import pytest
 import torch
 
 from src.errors import InputError
-from src.learning.explore import _Agent, explore, explore_walk
 from src.learning.data import twin_columns
+from src.learning.explore import _Agent, explore, explore_walk
 from src.learning.inference import predict
 from src.learning.model import ModelConfig, PredictiveModel
 from src.learning.rollout import predict_rollout, rollout_loss

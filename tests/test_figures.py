@@ -351,6 +351,7 @@ def _text_px(fig) -> list[tuple[str, float]]:
     shows it: font size (pt) at :data:`~src.figures.canvas.DPI`, shrunk with the PNG when the
     PNG is wider than the column."""
     from matplotlib.text import Text
+
     from src.figures.canvas import DPI
 
     scale = min(1.0, COLUMN_PX / _png_width(fig))  # also draws the figure, so ticks exist
@@ -467,6 +468,7 @@ def test_captioned_writes_every_cell_as_text():
 
 def test_layer_shapes_records_every_layer_and_removes_its_hooks():
     import torch
+
     from src import ModelConfig, PredictiveModel
 
     model = PredictiveModel(ModelConfig())

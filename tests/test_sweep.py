@@ -235,8 +235,8 @@ def test_an_upgraded_row_is_the_row_a_fresh_measure_gives(overrides):
     change; for a run measured afresh, the upgrade must change nothing (a told run's groups, the
     visible-wall group and the history fields are measured again by the same code)."""
     from src.experiments.investigate_measure import measure, upgrade
-    from src.learning.train import train as train_run
     from src.learning.config import TrainConfig
+    from src.learning.train import train as train_run
 
     run = train_run(TrainConfig(room="invisible_wall", steps=600, epochs=1, threads=1, **overrides))
     fresh = measure("s", run, 900)

@@ -235,7 +235,6 @@ def test_every_rung_trains_on_a_tiny_budget(rung, tmp_path):
     ladder of controls in the quick loop, the attribution and warp rungs with the slow tests)."""
     from dataclasses import replace
 
-    from src.learning.data import extra_inputs
     from src.learning.inference import predict
 
     cfg = replace(TrainConfig(**RUNGS[rung]), steps=600, epochs=1, threads=1, head=min(RUNGS[rung].get("head", 0), 8))

@@ -307,6 +307,6 @@ def test_interrupted_collect_leaves_no_file(tmp_path, monkeypatch):
     from src import __main__ as cli
 
     with pytest.raises(KeyboardInterrupt):
-        cli.cmd_collect(cli.CollectArgs(room="simple", steps=30, out=str(target)))
+        cli.cmd_collect(cli.CollectArgs(room="simple", steps=30, out=str(target), overwrite=True))
     assert target.read_bytes() == b"old"
     assert [p.name for p in tmp_path.iterdir()] == ["t.npz"]

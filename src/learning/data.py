@@ -13,7 +13,7 @@ from ..errors import InputError
 from ..world.actions import V_MAX, W_MAX
 from ..world.clearance import clearance_ahead
 from ..world.moves import outcomes
-from ..world.rooms import SIZE, as_room
+from ..world.rooms import SIZE
 
 WINDOW = 15
 """Window length n (paper: n = 15): inputs o_1 .. o_14 with their actions, target o_15."""
@@ -139,7 +139,7 @@ def extra_inputs(traj, room, stop: bool = False, pose: bool = False, pose_encodi
     if pose:
         cols.append(pose_features(traj.poses, pose_encoding))
     if clearance:
-        from ..world.physics import RADIUS   # here: the windows and conditions load without pymunk
+        from ..world.physics import RADIUS  # here: the windows and conditions load without pymunk
 
         c = clearance_ahead(room, traj.poses, float(traj.meta.get("radius", RADIUS)))
         cols.append((np.minimum(c, CLEARANCE_CAP) / V_MAX).astype(np.float32)[:, None])

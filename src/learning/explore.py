@@ -37,8 +37,8 @@ from ..world.actions import V_MAX, W_MAX
 from ..world.camera import FOV, render
 from ..world.physics import RADIUS, World
 from ..world.policy import random_actions
-from ..world.rooms import as_room, with_texture
-from ..world.trajectory import Trajectory, world_settings
+from ..world.rooms import as_room, room_record, with_texture
+from ..world.trajectory import Trajectory, check_camera, world_settings
 from .data import WINDOW, scale_actions
 from .model import WARP_RANGE, ModelConfig, PredictiveModel
 from .step import make_batches, window_loss
@@ -100,6 +100,7 @@ def explore_walk(room, steps: int, seed: int = 0, form: str = "surprise", fog=No
     if not (0.0 <= p_repeat <= 1.0 and 0.0 < quantile < 1.0):
         raise InputError("p_repeat must be in [0, 1] and quantile in (0, 1)")
     room = as_room(room) if texture is None else with_texture(room, texture)
+    check_camera(fog, fov, radius)
     torch.set_num_threads(threads)
     cfg = replace(model_config or default_model(fov), extra_dim=0, change_head=False)
     start_rng, action_rng = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
@@ -155,7 +156,7 @@ def explore_walk(room, steps: int, seed: int = 0, form: str = "surprise", fog=No
                           else math.inf for k in (False, True)]
         log.append(dict(round=r, steps=end - edges[r], walk_seconds=walked, train_seconds=time.perf_counter() - t1,
                         thresholds=thresholds))
-    meta = dict(room=room.name, seed=int(seed), steps=T, policy=form, explore=dict(
+    meta = dict(room=room_record(room), seed=int(seed), steps=T, policy=form, explore=dict(
         rounds=rounds, round_epochs=round_epochs, p_repeat=p_repeat, quantile=quantile, candidates=candidates,
         ensemble=n_models, move_weight=move_weight, repeats=int(repeated.sum()), model=cfg.to_dict()))
     meta.update(world_settings(radius, fog, fov, sticky, room.texture))

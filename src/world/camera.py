@@ -27,7 +27,8 @@ from .rooms import Room, as_room, with_texture
 from .texture import paint
 
 FOV = np.pi / 2
-"""Field of view in radians (paper: pi/2)."""
+"""Field of view in radians (paper: pi/2). Across the package a field of view named ``fov`` is in
+radians, one named ``fov_deg`` in degrees (:class:`src.TrainConfig`'s, the command line's)."""
 RESOLUTION = 256
 """Pixels (rays) per image (paper: 3 x 256)."""
 _CHUNK = 512  # poses per block: keeps the temporaries in cache
@@ -45,6 +46,26 @@ def check_poses(poses) -> np.ndarray:
     return p
 
 
+def check_fov(fov) -> float:
+    """``fov`` as a float, or a one-line :class:`InputError` unless it is a field of view in
+    radians, in (0, 2 pi]: ``fov=90`` (degrees by mistake) is refused, not a 90-radian view."""
+    try:
+        value = float(fov)
+    except (TypeError, ValueError):
+        raise InputError(f"fov must be a field of view in radians, got {fov!r}") from None
+    if not (0.0 < value <= 2 * np.pi + 1e-12):
+        hint = f" (for {value:g} degrees pass fov=math.radians({value:g}))" if 2 * np.pi < value <= 360 else ""
+        raise InputError(f"fov is the field of view in radians, in (0, 2 pi]; got {fov!r}{hint}")
+    return value
+
+
+def check_fog(fog) -> None:
+    """Refuse in one line a ``fog`` that is neither None nor a positive range in px."""
+    if fog is not None and (isinstance(fog, bool) or not isinstance(fog, (int, float, np.integer, np.floating))
+                            or not (np.isfinite(fog) and fog > 0)):
+        raise InputError(f"fog must be a positive range in px or None, got {fog!r}")
+
+
 def ray_angles(theta: np.ndarray, fov: float = FOV, resolution: int = RESOLUTION) -> np.ndarray:
     """Angles (N, R) of the rays of poses with headings ``theta`` (N,)."""
     offsets = fov / 2 - (np.arange(resolution) + 0.5) * fov / resolution  # (R,)
@@ -59,6 +80,7 @@ def cast(room: Room | str, poses, fov: float = FOV, resolution: int = RESOLUTION
     """
     room = as_room(room)
     poses = check_poses(poses)
+    fov = check_fov(fov)
     index = np.array([i for i, w in enumerate(room.walls) if w.visible or not visible_only], dtype=np.int64)
     seg = room.segments()[index]  # (W, 2, 2)
     n = len(poses)
@@ -93,12 +115,12 @@ def render(room: Room | str, poses, fog: float | None = None, fov: float = FOV, 
     ``poses`` (N, 3) as float32 (N, 3, 256) in [0, 1], channels first: ``images[i, c, j]`` is
     colour c of pixel j (``plt.imshow`` wants ``images[i].T[None]``, (1, 256, 3)).
 
-    ``fog``: None (default) for flat colours, or a range in px for Flatland's shading.
+    ``fog``: None (default) for flat colours, or a range in px for Flatland's shading; ``fov``:
+    the field of view in radians, in (0, 2 pi] (paper: pi/2; 2 pi is panoramic).
     ``texture``: None (default) paints the walls as ``room.texture`` says (flat in the paper's
     rooms); a stripe width in px (0: flat) repaints them (:mod:`src.world.texture`).
     """
-    if fog is not None and not (np.isfinite(fog) and fog > 0):
-        raise InputError(f"fog must be a positive range in px or None, got {fog!r}")
+    check_fog(fog)
     room = as_room(room) if texture is None else with_texture(room, texture)
     dist, wall = cast(room, poses, fov, resolution)
     if room.texture > 0:  # the hit points, for the stripes' positions along the walls
@@ -125,6 +147,7 @@ def cast_pymunk(room: Room, poses, fov: float = FOV, resolution: int = RESOLUTIO
     import pymunk
 
     poses = check_poses(poses)
+    fov = check_fov(fov)
     space = pymunk.Space()
     shapes = {}
     for i, w in enumerate(room.walls):

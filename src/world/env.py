@@ -10,10 +10,10 @@ import numpy as np
 
 from ..errors import InputError
 from .actions import V_MAX, W_MAX, either_or, from_normalised
-from .camera import FOV, RESOLUTION, render
+from .camera import FOV, RESOLUTION, check_fog, check_fov, render
 from .moves import STOPPED, progress
 from .physics import RADIUS, World
-from .rooms import as_room
+from .rooms import as_room, with_texture
 from .topdown import top_down_array
 
 
@@ -35,8 +35,14 @@ class FlatlandEnv(gym.Env):
       ``applied``, float32 (v, w), what the body did after the rule ((0, 0) at reset);
       ``blocked_by``, the wall (index into ``room.walls``) that cut a move short, or -1: a
       move that slid along a wall counts; ``progress``, the fraction of v covered along the
-      heading (None for a turn, a move of 0 and at reset); ``stopped``, a *stop* as
+      heading, clipped to [0, 1] (None for a turn, a move of 0 and at reset: the poses are
+      float32, as a trajectory stores them, and their rounding, about 1e-5 px, reads a move of a
+      few hundredths of a px as up to 1.004 or -0.005); ``stopped``, a *stop* as
       :mod:`src.world.moves` defines it (blocked, progress below one half);
+    - the world's options, as :func:`src.collect` takes them and ``gymnasium.make(id, ...)``
+      passes them on: ``fog`` (a range in px, or None), ``fov`` (the field of view in radians, in
+      (0, 2 pi]; paper: pi/2), ``radius`` (px), ``sticky`` (walls that stop a move where the body
+      touches them) and ``texture`` (a stripe width in px; 0: flat colours);
     - ``reset(seed=...)`` seeds the start pose and ``action_space`` (so
       ``action_space.sample()`` and :class:`~src.world.policy.RandomPolicy`, the paper's walk,
       repeat); ``reset(options={"pose": (x, y, theta)})`` places the agent;
@@ -49,18 +55,21 @@ class FlatlandEnv(gym.Env):
     ACTIONS = ("physical", "normalised")
 
     def __init__(self, room="simple", render_mode: str | None = None, fog: float | None = None,
-                 radius: float = RADIUS, actions: str = "physical"):
+                 radius: float = RADIUS, actions: str = "physical", fov: float = FOV, sticky: bool = False,
+                 texture=None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InputError(f"unknown render_mode {render_mode!r}; choose one of: rgb_array")
         if actions not in self.ACTIONS:
             raise InputError(f"unknown actions {actions!r}; choose one of: {', '.join(self.ACTIONS)}")
-        self.room = as_room(room)
+        check_fog(fog)
+        self.room = as_room(room) if texture is None else with_texture(room, texture)
         self.render_mode = render_mode
         self.fog = fog
-        self.fov = FOV
-        self.radius = float(radius)
+        self.fov = check_fov(fov)
+        self.sticky = bool(sticky)
+        self.world = World(self.room, radius, sticky=self.sticky)
+        self.radius = self.world.radius
         self.normalised = actions == "normalised"
-        self.world = World(self.room, radius)
         self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(3, RESOLUTION), dtype=np.float32)
         if self.normalised:
             self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
@@ -70,7 +79,7 @@ class FlatlandEnv(gym.Env):
         self._trail: list[np.ndarray] = []
 
     def _obs(self) -> np.ndarray:
-        return render(self.room, self.world.pose[None], fog=self.fog)[0]
+        return render(self.room, self.world.pose[None], fog=self.fog, fov=self.fov)[0]
 
     def _info(self, v: float, w: float, blocked: int, prog: float | None) -> dict:
         return {"pose": self.world.pose, "applied": np.array([v, w], dtype=np.float32), "blocked_by": int(blocked),
@@ -100,7 +109,7 @@ class FlatlandEnv(gym.Env):
         if v > 0:   # the one definition of progress, on poses stored as a trajectory stores them
             two = SimpleNamespace(poses=np.stack([before, self.world.pose]).astype(np.float32),
                                   actions=np.array([[v, w], [0.0, 0.0]], dtype=np.float32))
-            prog = float(progress(two, np.array([0]))[0])
+            prog = min(1.0, max(0.0, float(progress(two, np.array([0]))[0])))   # float32 rounding: see the docstring
         return self._obs(), 0.0, False, False, self._info(v, w, blocked, prog)
 
     def render(self):

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+from .rooms import room_record
 from .trajectory import Trajectory, world_settings
 
 
@@ -40,9 +41,9 @@ def to_trajectory(env, observations, infos, seed: int | None = None, policy: str
     poses = np.stack([np.asarray(i["pose"], dtype=np.float64) for i in infos[:-1]]).astype(np.float32)   # (K, 3)
     actions = np.stack([np.asarray(i["applied"], dtype=np.float32) for i in infos[1:]])   # (K, 2)
     blocked = np.array([int(i["blocked_by"]) for i in infos[1:]], dtype=np.int16)   # (K,)
-    meta = dict(room=base.room.name, seed=None if seed is None else int(seed), steps=len(obs),
+    meta = dict(room=room_record(base.room), seed=None if seed is None else int(seed), steps=len(obs),
                 policy=f"env:{policy}", actions=("normalised" if base.normalised else "physical"))
-    meta.update(world_settings(base.radius, base.fog, base.fov, False, base.room.texture))
+    meta.update(world_settings(base.radius, base.fog, base.fov, base.sticky, base.room.texture))
     return Trajectory(obs, actions, poses, blocked, meta)
 
 
@@ -56,6 +57,9 @@ def episode(env, policy, steps: int, seed: int | None = None, options: dict | No
     ``max_episode_steps``."""
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
         raise InputError(f"steps must be a whole number >= 1, got {steps!r}")
+    if hasattr(env, "num_envs"):
+        raise InputError(f"episode records one environment, got a vector of {env.num_envs}: record each "
+                         "sub-environment (gymnasium.make) on its own")
     obs, info = env.reset(seed=seed, options=options)
     observations, infos = [obs], [info]
     for t in range(int(steps)):

@@ -22,9 +22,9 @@ STOPPED = 0.5
 
 
 def middle_walls(room) -> np.ndarray:
-    """Indices into ``room.walls`` of the middle wall's pieces (empty in ``simple``)."""
-    room = as_room(room)
-    return np.array([i for i, w in enumerate(room.walls) if w.name.startswith("middle")], dtype=np.int64)
+    """Indices into ``room.walls`` of the middle wall's pieces (empty in ``simple``): the walls on
+    the line x = 100 inside the square (:meth:`src.world.rooms.Room.middle_walls`), whatever their names."""
+    return np.array(as_room(room).middle_walls(), dtype=np.int64)
 
 
 def progress(traj, steps) -> np.ndarray:

@@ -41,6 +41,14 @@ CONTACT_GAP = 1e-6
 """With sticky walls, a blocked move ends this far (px) short of touching the wall."""
 
 
+def check_radius(radius) -> float:
+    """``radius`` as a float, or a one-line :class:`InputError` unless it is a body radius > 0 px."""
+    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)) \
+            or not (np.isfinite(radius) and radius > 0):
+        raise InputError(f"radius must be a positive number of px, got {radius!r}")
+    return float(radius)
+
+
 def sweep_contact(p, d, radius: float, segments: np.ndarray) -> tuple[float, int]:
     """The first distance t >= 0 at which a circle of ``radius`` whose centre moves from ``p``
     along the unit vector ``d`` touches one of ``segments`` (W, 2, 2), and that segment's
@@ -98,7 +106,7 @@ class World:
 
     def __init__(self, room, radius: float = RADIUS, sticky: bool = False):
         self.room = as_room(room)
-        self.radius = float(radius)
+        self.radius = check_radius(radius)
         self.sticky = bool(sticky)
         self.space = pymunk.Space()
         # Stiff contacts: an overlap is corrected almost fully within one sub-step, and the
@@ -198,4 +206,4 @@ class World:
         return wall if travel < v - BLOCK_TOL else -1
 
 
-__all__ = ["World", "RADIUS", "SUBSTEP", "BLOCK_TOL", "CONTACT_GAP"]
+__all__ = ["World", "check_radius", "RADIUS", "SUBSTEP", "BLOCK_TOL", "CONTACT_GAP"]

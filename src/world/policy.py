@@ -56,6 +56,12 @@ class RandomPolicy:
     the box, not this policy: it moves half the time too, but with larger steps and turns.)
     The same policy as ``random_actions(..., "random")`` draw for draw it is not: that one
     draws all of a walk's coins, then speeds, then turns at once.
+
+    A *vector* environment (``gymnasium.make_vec``) gets one action per sub-environment, an
+    array (num_envs, 2) that its ``step`` takes. A synchronous one's sub-environments each draw
+    from their own generator, so sub-environment i's walk is the one a single environment reset
+    with the same seed makes; an asynchronous one's live in other processes: its actions come from
+    the vector's ``action_space`` generator, which ``env.action_space.seed(...)`` fixes.
     """
 
     name = "random"
@@ -64,15 +70,25 @@ class RandomPolicy:
         if not 0.0 <= p_move <= 1.0:
             raise InputError(f"p_move must be in [0, 1], got {p_move!r}")
         self.env, self.p_move = env, float(p_move)
+        space = getattr(env, "single_action_space", None) or env.action_space
+        # the environment's units, from its action box: [-1, 1]^2 for the normalised ids
+        self.normalised = bool(np.allclose(space.low, -1.0) and np.allclose(space.high, 1.0))
+        self.num_envs = getattr(env, "num_envs", None)
 
-    def __call__(self, observation=None) -> np.ndarray:
-        rng = self.env.action_space.np_random
+    def _draw(self, rng) -> tuple[float, float]:
         if rng.random() < self.p_move:
             v, w = rng.uniform(0.0, V_MAX), 0.0
         else:
             v, w = 0.0, rng.uniform(-W_MAX, W_MAX) or 1e-6   # a turn of exactly 0 would read as "move 0"
-        a = to_normalised((v, w)) if getattr(self.env.unwrapped, "normalised", False) else (v, w)
-        return np.array(a, dtype=np.float32)
+        return to_normalised((v, w)) if self.normalised else (v, w)
+
+    def __call__(self, observation=None) -> np.ndarray:
+        if self.num_envs is None:
+            return np.array(self._draw(self.env.action_space.np_random), dtype=np.float32)
+        subs = getattr(self.env, "envs", None)
+        rngs = ([e.action_space.np_random for e in subs] if subs is not None
+                else [self.env.action_space.np_random] * self.num_envs)
+        return np.array([self._draw(rng) for rng in rngs], dtype=np.float32)   # (num_envs, 2)
 
     def __repr__(self) -> str:
         return f"RandomPolicy(p_move={self.p_move})"
