@@ -51,7 +51,7 @@ class ShowArgs:
 
 def _whole(name: str, value, low: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise InputError(f"--{name} must be a whole number >= {low}, got {value!r}")
+        raise InputError(f"{name} must be a whole number >= {low}, got {value!r}")
 
 
 def cmd_collect(a: CollectArgs) -> None:

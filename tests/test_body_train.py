@@ -38,7 +38,7 @@ def test_a_shipped_run_loads_with_the_new_defaults_and_gives_its_numbers():
 
 
 def test_the_options_reach_the_model_and_the_walk(tmp_path):
-    narrow, pano = TrainConfig(decoder="warp").model_config(), TrainConfig(decoder="warp", fov=360).model_config()
+    narrow, pano = TrainConfig(decoder="warp").model_config(), TrainConfig(decoder="warp", fov_deg=360).model_config()
     assert (narrow.decoder, narrow.warp_range, narrow.circular) == ("warp", 16.0, False)
     assert (pano.warp_range, pano.circular) == (72.0, True)
     assert TrainConfig(decoder="warp", warp_range=24.0).model_config().warp_range == 24.0
@@ -79,7 +79,7 @@ def test_a_warp_run_folder_round_trips_and_the_cli_takes_the_options(tmp_path, c
     assert r.returncode == 0, r.stderr
     back = load_run(out)
     c = back.config
-    assert (c.decoder, c.rollout, c.sticky, c.texture, c.fov) == ("warp", 2, True, 5.0, 360.0)
+    assert (c.decoder, c.rollout, c.sticky, c.texture, c.fov_deg) == ("warp", 2, True, 5.0, 360.0)
     assert back.model.cfg.circular and back.model.cfg.warp_range == 72.0
     traj = collect_for(c)
     obs, act = inputs_for(c, traj)

@@ -47,7 +47,7 @@ def tiny(**kw):
     (dict(seed=3), "seed 0 (expected 3)"),
     (dict(policy="runs"), "policy 'random' (expected 'runs')"),
     (dict(fog=300.0), "fog None (expected 300.0)"),
-    (dict(fov=360.0), "fov"),
+    (dict(fov_deg=360.0), "fov"),
 ])
 def test_train_refuses_a_trajectory_that_is_not_the_configs(walk600, change, named):
     with pytest.raises(src.InputError, match="does not match the run") as err:
@@ -58,7 +58,7 @@ def test_train_refuses_a_trajectory_that_is_not_the_configs(walk600, change, nam
 def test_train_takes_a_trajectory_with_the_config_read_off_it(walk600):
     from src.learning.train import check_matching
     config = TrainConfig.for_trajectory(walk600, epochs=1, batch_size=64, run_length=16, threads=1)
-    assert (config.room, config.steps, config.seed, config.policy, config.fog, config.fov) == \
+    assert (config.room, config.steps, config.seed, config.policy, config.fog, config.fov_deg) == \
         ("invisible_wall", 600, 0, "random", None, 90.0)
     assert check_matching(config, walk600) is walk600
     hand = src.walk("simple", (50.0, 100.0, 0.0), np.tile([[4.0, 0.0], [0.0, 0.3]], (300, 1)))

@@ -210,7 +210,7 @@ def test_bump_weighting_is_a_privileged_control_that_only_touches_bump_windows()
 
 
 @pytest.mark.parametrize("weighting, extra", [("change", {}), ("uniform", dict(change_head=1.0)),
-                                               ("uniform", dict(fov=360.0)), ("surprise", {})])
+                                               ("uniform", dict(fov_deg=360.0)), ("surprise", {})])
 def test_label_free_settings_read_no_simulator_label(weighting, extra):
     """A label-free setting trains identically on a trajectory whose simulator labels (which
     moves were blocked, and the poses) are scrambled: it reads only images and actions."""
@@ -219,7 +219,7 @@ def test_label_free_settings_read_no_simulator_label(weighting, extra):
     from src.world.trajectory import Trajectory, collect
 
     cfg = tiny(weighting=weighting, epochs=2, **extra)
-    traj = collect(cfg.room, cfg.steps, cfg.seed, fov=math.radians(cfg.fov))
+    traj = collect(cfg.room, cfg.steps, cfg.seed, fov=cfg.fov_rad)
     blind = Trajectory(traj.observations, traj.actions, np.zeros_like(traj.poses) + 50.0,
                        np.full_like(traj.blocked_by, -1), dict(traj.meta))
     a, b = train(cfg, traj).history, train(cfg, blind).history

@@ -62,12 +62,12 @@ LADDER = {
     "pose-deep": dict(LADDER_BASE, pose_input=True, head=64),
     "pose-fit": dict(LADDER_BASE, pose_input=True, **FIT_40),
     "pose-fit-bumps": dict(LADDER_BASE, pose_input=True, **dict(FIT, weighting="moves-bumps")),
-    "panoramic": dict(LADDER_BASE, fov=360.0),
-    "panoramic-runs-100k": dict(LADDER_BASE, fov=360.0, policy="runs", steps=100_000, epochs=EPOCHS[100_000]),
-    "panoramic-change": dict(LADDER_BASE, fov=360.0, weighting="change"),
-    "panoramic-head": dict(LADDER_BASE, fov=360.0, change_head=1.0),
-    "panoramic-fit": dict(LADDER_BASE, fov=360.0, **FIT_40),
-    "panoramic-fit-100k": dict(LADDER_BASE, fov=360.0, **dict(FIT_40, epochs=12), steps=100_000),
+    "panoramic": dict(LADDER_BASE, fov_deg=360.0),
+    "panoramic-runs-100k": dict(LADDER_BASE, fov_deg=360.0, policy="runs", steps=100_000, epochs=EPOCHS[100_000]),
+    "panoramic-change": dict(LADDER_BASE, fov_deg=360.0, weighting="change"),
+    "panoramic-head": dict(LADDER_BASE, fov_deg=360.0, change_head=1.0),
+    "panoramic-fit": dict(LADDER_BASE, fov_deg=360.0, **FIT_40),
+    "panoramic-fit-100k": dict(LADDER_BASE, fov_deg=360.0, **dict(FIT_40, epochs=12), steps=100_000),
 }
 """The ladder of controls, from "told the answer" to label-free; each rung removes one
 obstacle. The first four read simulator labels (privileged); from ``panoramic`` on, nothing
@@ -96,13 +96,13 @@ WARP = {
     "warp": dict(WARP_BASE),
     "warp-told": dict(WARP_BASE, stop_input=True),
     "warp-sticky": dict(WARP_BASE, sticky=True),
-    "warp-panoramic": dict(WARP_BASE, fov=360.0),
+    "warp-panoramic": dict(WARP_BASE, fov_deg=360.0),
     "warp-pose": dict(WARP_BASE, pose_input=True),
     "warp-pose-bumps": dict(WARP_BASE, pose_input=True, weighting="moves-bumps"),
     "warp-texture": dict(WARP_BASE, texture=TEXTURE),
     "warp-runs": dict(WARP_BASE, policy="runs"),
     "warp-100k": dict(WARP_BASE, steps=100_000, **CONVERGE_100K),
-    "warp-sticky-panoramic": dict(WARP_BASE, sticky=True, fov=360.0),
+    "warp-sticky-panoramic": dict(WARP_BASE, sticky=True, fov_deg=360.0),
     "warp-rollout-runs": dict(WARP_BASE, policy="runs", rollout=ROLLOUT),
     "warp-surprise": dict(WARP_BASE, policy="surprise"),
     "warp-disagreement": dict(WARP_BASE, policy="disagreement"),
@@ -112,7 +112,7 @@ rung 0 (label-free), told the answer (the sanity ceiling: it must pass), the lab
 embodiments that raise the wall's stake (sticky walls, the panoramic camera, both), the
 privileged pose rungs, textured walls, forward runs, 100,000 steps, open-loop prediction with
 forward runs, and curious exploration (surprise-driven persistence, ensemble disagreement)."""
-STAKE_BODY = dict(WARP_BASE, sticky=True, fov=360.0)
+STAKE_BODY = dict(WARP_BASE, sticky=True, fov_deg=360.0)
 """The warp body where knowing the wall is worth most (``warp-sticky-panoramic``: sticky walls and the
 panoramic camera); the rungs between the told answer and the pose are built on it."""
 BETWEEN = {

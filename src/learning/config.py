@@ -7,13 +7,15 @@ it trains on are not part of it.
 """
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 from ..errors import InputError
 from ..options import arg, documented
+from ..world.camera import check_fog
 from ..world.policy import POLICIES
-from ..world.rooms import ROOM_NAMES, stripe_width
+from ..world.rooms import ROOM_NAMES, Room, as_room, builtin_name, room_name, room_record, stripe_width
 from .data import CONDITIONS, EXTRA_INPUTS, POSE_ENCODINGS, WINDOW, extra_inputs, window_starts
 from .explore import FORMS
 from .model import DECODERS, TARGETS, WARP_RANGE, ModelConfig
@@ -39,22 +41,40 @@ PANORAMIC = 360.0
 """A field of view of 360 degrees: one image fixes the position."""
 
 
+def _refuse_fov(cls):
+    """``TrainConfig(fov=...)`` is refused in one line: the field of view of a config is
+    ``fov_deg`` (degrees), and a bare ``fov`` is radians everywhere in the package, so the old
+    name would be read in the wrong unit by someone."""
+    init = cls.__init__
+
+    @functools.wraps(init)
+    def __init__(self, *args, **kw):
+        if "fov" in kw:
+            raise InputError(f"TrainConfig takes the field of view in degrees as fov_deg (fov_deg=90 is the paper's "
+                             f"camera, 360 panoramic), not fov={kw['fov']!r}")
+        init(self, *args, **kw)
+
+    cls.__init__ = __init__
+    return cls
+
+
 @documented
+@_refuse_fov
 @dataclass
 class TrainConfig:
     """Everything that defines the result of one training run (``src.train``). The fields of
-    the walk (room, steps, seed, policy, fog, fov) say which trajectory it learns from:
+    the walk (room, steps, seed, policy, fog, fov_deg) say which trajectory it learns from:
     :meth:`for_trajectory` reads them off a given one (whose policy may then be another than
     ``random`` or ``runs``: ``hand-made`` for :func:`src.walk`, ``env:...`` for
     :func:`src.episode`); :meth:`quick` is a short run."""
 
-    room: str = arg("simple", "room the data is collected in", choices=ROOM_NAMES)
+    room: str = arg("simple", "room the data is collected in (in Python also a src.Room of one's own, which the run records with its walls)", choices=ROOM_NAMES)
     actions: str = arg("real", "action condition: real, zero (no actions) or shuffled", choices=CONDITIONS)
     seed: int = arg(0, "one seed for the data, the initial weights, the batch order and the shuffle")
     steps: int = arg(10_000, "length of the random trajectory (paper: 10,000)")
     policy: str = arg("random", "random (the paper's), runs (persistent forward runs), or curious exploration, label-free: surprise (repeat a surprising action) or disagreement (the action an ensemble disagrees on most)", choices=POLICIES + FORMS)
     fog: float | None = arg(None, "distance shading of the camera, range in px, or none (paper: none)")
-    fov: float = arg(90.0, "the camera's field of view in degrees (paper: 90; 360 is panoramic, so that one image fixes the position)")
+    fov_deg: float = arg(90.0, "the camera's field of view in degrees, in (0, 360] (paper: 90; 360 is panoramic, so that one image fixes the position)")
     n: int = arg(WINDOW, "window length: n - 1 inputs and a target (paper: 15)")
     state_dim: int = arg(3, "LSTM state size (paper: 3)")
     code_dim: int = arg(3, "encoder code size (paper: 3)")
@@ -83,12 +103,35 @@ class TrainConfig:
     texture: float = arg(0.0, "embodiment: the walls painted in stripes this many px wide, two shades of each wall's colour (0: flat colours, the paper's)")
     rollout: int = arg(1, "open-loop prediction: after o_{n-1} the model gets k - 1 more actions and no frames and predicts each next image from its own (loss: the mean over the k images; 1: one step, the paper's)")
 
+    def __post_init__(self):
+        # a room given as a Room or as its data: a built-in room by its name, any other as a Room
+        if isinstance(self.room, (Room, dict)):
+            room = as_room(self.room)
+            if room.name in ROOM_NAMES and builtin_name(room) is None:
+                raise InputError(f"a room named {room.name!r} must be the built-in one, and its walls, colours or "
+                                 "visible flags differ: give your room a name of its own")
+            if room.texture and self.texture and room.texture != stripe_width(self.texture):
+                raise InputError(f"the room is painted in {room.texture:g} px stripes but texture={self.texture!r}: "
+                                 "give one of them")
+            if room.texture:   # the paint is the config's texture field, as for the built-in rooms
+                self.texture = room.texture
+            self.room = builtin_name(room) or replace(room, texture=0.0)
+
+    @property
+    def fov(self):
+        raise AttributeError("TrainConfig.fov is gone: the field of view is fov_deg (degrees) or fov_rad (radians)")
+
+    @property
+    def room_name(self) -> str:
+        """The room's name (a built-in room's, or that of a room of one's own)."""
+        return room_name(self.room)
+
     def model_config(self) -> ModelConfig:
         pose = EXTRA_INPUTS["fourier" if self.pose_encoding == "fourier" else "pose"]
         extra = EXTRA_INPUTS["stop"] * self.stop_input + pose * self.pose_input + EXTRA_INPUTS["clearance"] * self.clearance_input
         warp = {}
         if self.decoder == "warp":
-            panoramic = self.fov == PANORAMIC
+            panoramic = self.fov_deg == PANORAMIC
             warp = dict(decoder="warp", circular=panoramic,
                         warp_range=self.warp_range or WARP_RANGE["panoramic" if panoramic else "narrow"])
         return ModelConfig(code_dim=self.code_dim, state_dim=self.state_dim, target=self.target, extra_dim=extra,
@@ -96,7 +139,8 @@ class TrainConfig:
 
     @property
     def fov_rad(self) -> float:
-        return math.radians(self.fov)
+        """The field of view in radians, as the camera takes it (:func:`src.render`'s ``fov``)."""
+        return math.radians(self.fov_deg)
 
     @property
     def privileged(self) -> bool:
@@ -111,14 +155,26 @@ class TrainConfig:
                             pose_encoding=self.pose_encoding, clearance=self.clearance_input)
 
     def identity(self) -> dict:
-        """The fields that define the result, as a dict (what two equal runs share)."""
-        return {f.name: getattr(self, f.name) for f in fields(TrainConfig)}
+        """The fields that define the result, as a dict (what two equal runs share). A room of one's
+        own is its :meth:`~src.world.rooms.Room.identity` (its walls, colours and visible flags, not
+        its name): two runs in rooms that differ only in their labels are the same run."""
+        out = {f.name: getattr(self, f.name) for f in fields(TrainConfig)}
+        if isinstance(self.room, Room):
+            out["room"] = self.room.identity()
+        return out
+
+    def to_dict(self) -> dict:
+        """The config as JSON-ready data (``config.json``'s ``"train"``): a room of one's own as its
+        data (:meth:`~src.world.rooms.Room.to_dict`), so that :meth:`from_dict` rebuilds it."""
+        out = asdict(self)
+        out["room"] = room_record(self.room) if isinstance(self.room, Room) else self.room
+        return out
 
     def validate(self) -> None:
         if self.actions not in CONDITIONS:
             raise InputError(f"unknown action condition {self.actions!r}; choose one of: {', '.join(CONDITIONS)}")
-        if self.room not in ROOM_NAMES:
-            raise InputError(f"unknown room {self.room!r}; choose one of: {', '.join(ROOM_NAMES)}")
+        if not isinstance(self.room, Room) and self.room not in ROOM_NAMES:
+            raise InputError(f"unknown room {self.room!r}; choose one of: {', '.join(ROOM_NAMES)} (or give a src.Room)")
         if self.target not in TARGETS or self.weighting not in WEIGHTINGS:
             raise InputError(f"target must be one of {TARGETS} and weighting one of {WEIGHTINGS}")
         for name in ("epochs", "batch_size", "run_length", "threads", "state_dim", "code_dim", "steps"):
@@ -126,8 +182,9 @@ class TrainConfig:
                 raise InputError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not (self.lr > 0 and self.lr_final > 0):
             raise InputError("learning rates must be positive")
-        if not (0 < self.fov <= 360):
-            raise InputError(f"fov must be in (0, 360] degrees, got {self.fov}")
+        if isinstance(self.fov_deg, bool) or not isinstance(self.fov_deg, (int, float)) or not (0 < self.fov_deg <= 360):
+            raise InputError(f"fov_deg is the field of view in degrees, in (0, 360]; got {self.fov_deg!r}")
+        check_fog(self.fog)
         if self.patience < 0 or not (0 <= self.min_delta < 1):
             raise InputError(f"patience must be >= 0 and min_delta in [0, 1), got {self.patience}, {self.min_delta}")
         if self.pose_encoding not in POSE_ENCODINGS:
@@ -154,8 +211,13 @@ class TrainConfig:
     @classmethod
     def from_dict(cls, d: dict) -> "TrainConfig":
         """A config from a stored dict; keys it does not know are ignored, missing ones take
-        their defaults (so run folders written before an option existed still load)."""
+        their defaults (so run folders written before an option existed still load). A stored
+        ``fov`` is the degrees that configs held before the field was named ``fov_deg``; a stored
+        room is a name or a room's data."""
         known = {f.name for f in fields(cls)}
+        d = dict(d)
+        if "fov" in d and "fov_deg" not in d:
+            d["fov_deg"] = d.pop("fov")
         return cls(**{k: v for k, v in d.items() if k in known})
 
     @classmethod
@@ -163,7 +225,8 @@ class TrainConfig:
         """A short run for a lab: the paper's settings (10,000 steps, 3-d state) with
         :data:`QUICK_EPOCHS` epochs instead of 40, then ``changes`` (any field).
 
-        What to expect (measured on the 2-core development machine, 2 threads): the
+        One torch thread (``threads=1``): on a busy 2-core laptop two threads were 3.5x slower for
+        the same numbers. What to expect (measured on the 2-core development machine): the
         validation loss ends below copying o_{n-1} (``history["reference"]["copy_last"]``) in
         every room, by far in ``simple`` and ``invisible_wall`` (0.08-0.09 against 0.15 after
         12 epochs already, seed 0), barely in ``wall``, whose copy is hard to beat (its colours
@@ -172,18 +235,19 @@ class TrainConfig:
         0.065); the paper's 40 epochs reach 0.044-0.060 in ``wall`` (the shipped runs). An
         epoch takes 0.4-1 s on an idle 2-core laptop, so a quick run takes about 10-20 s.
         """
-        return cls(**{"epochs": QUICK_EPOCHS, **changes})
+        return cls(**{"epochs": QUICK_EPOCHS, "threads": 1, **changes})
 
     @classmethod
     def for_trajectory(cls, trajectory, **changes) -> "TrainConfig":
         """The config of a run on ``trajectory``: its room, steps, seed (if it records one),
-        policy, fog, field of view and body (sticky, texture) read from ``trajectory.meta``,
+        policy, fog, field of view and body (sticky, texture) read from ``trajectory.meta`` (a room
+        of one's own from the walls the trajectory records),
         then ``changes`` (any other field, e.g. ``epochs=5``). ``src.train(config,
         trajectory=trajectory)`` accepts it, and the run records where its data came from (a
         hand-made walk's policy is ``hand-made``, an environment episode's ``env:...``)."""
         m = trajectory.meta
         walk = dict(room=m.get("room"), steps=len(trajectory), policy=m.get("policy"), fog=m.get("fog"),
-                    fov=math.degrees(m.get("fov", math.radians(90.0))), sticky=bool(m.get("sticky", False)),
+                    fov_deg=math.degrees(m.get("fov", math.radians(90.0))), sticky=bool(m.get("sticky", False)),
                     texture=float(m.get("texture", 0.0)))
         if m.get("seed") is not None:
             walk["seed"] = int(m["seed"])

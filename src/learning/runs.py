@@ -6,26 +6,43 @@ validation weights, a state_dict), ``history.json`` (per-epoch losses and refere
 losses) and ``latents.npz`` (z and pose of every validation window, per-window errors, a
 few example images). It is written into a temporary sibling folder that is renamed onto
 its place only when complete, so an interrupted run leaves nothing half-written.
+
+**What is ours** (:data:`RUN_FOLDER`): those four files, and the two the experiments add beside
+them (the sweep's ``metrics.json``, the investigation's ``probe.json``). A folder is replaced
+(``overwrite``) only when it holds nothing else; any other file or folder in it, a user's
+``lab.py`` or ``data/``, makes it refused whatever the options (:func:`check_out`). A run folder
+is never the current folder or one that holds it. A file of a run that does not load is named,
+``corrupt: <file>``, by every reader (:func:`load_run`, :func:`find_run`, :func:`check_out`),
+never skipped.
 """
 from __future__ import annotations
 
-import json
 import os
+import re
 import shutil
 import tempfile
+import zipfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from ..errors import InputError, check_folder_writable, write_json
+from ..errors import InputError, check_folder_writable, check_not_cwd, read_json, write_json
 from ..version import __version__
 from .config import RunOptions, TrainConfig
 from .inference import encode, predict
 from .model import ModelConfig, PredictiveModel
 
 RUN_FILES = ("config.json", "model.pt", "history.json", "latents.npz")
+"""What :func:`save_run` writes into a run folder."""
+EXPERIMENT_FILES = ("metrics.json", "probe.json")
+"""What the experiments write into a run folder beside its run: the sweep's metrics
+(:mod:`src.experiments.sweep`), the investigation's probe row (:mod:`src.experiments.investigate`)."""
+RUN_FOLDER = RUN_FILES + EXPERIMENT_FILES
+"""Every file a run folder may hold: a folder that holds anything else is not ours to replace."""
+_OUR_TEMP = re.compile(r"^\.(%s)\..+$" % "|".join(re.escape(n) for n in RUN_FOLDER))
+"""The temporary file :func:`src.errors.atomic_path` writes beside one of them (a killed process may leave one)."""
 
 
 HISTORY = {
@@ -91,7 +108,7 @@ class Run:
                 if "best_val" in h else "no history")
         lat = "latents: none" if self.latents is None else f"latents: {len(self.latents['z'])} windows"
         out = "" if self.out is None else f", out={str(self.out)!r}"
-        return (f"Run(room={c.room!r}, actions={c.actions!r}, seed={c.seed}, steps={c.steps}, "
+        return (f"Run(room={c.room_name!r}, actions={c.actions!r}, seed={c.seed}, steps={c.steps}, "
                 f"state_dim={c.state_dim}; {best}; {lat}{out})")
 
     def encode(self, trajectory, windows: str = "validation", starts=None):
@@ -114,30 +131,53 @@ def run_name(room: str, actions: str, seed: int) -> str:
 
 
 def stored_identity(folder) -> dict | None:
-    """The identity of the run stored in ``folder`` (None if it holds no readable config)."""
-    try:
-        d = json.loads((Path(folder) / "config.json").read_text())["train"]
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-    return TrainConfig.from_dict(d).identity()
+    """The identity of the run stored in ``folder``: None if it holds no ``config.json``, a
+    one-line ``corrupt: <file>`` error if that file does not read as a run's config."""
+    return load_config(folder).identity() if (Path(folder) / "config.json").is_file() else None
+
+
+def foreign_entries(folder) -> list[str]:
+    """The entries of ``folder`` that no run writes (a folder is shown with a trailing ``/``)."""
+    out = []
+    for p in sorted(Path(folder).iterdir()):
+        ours = p.is_file() and not p.is_symlink() and (p.name in RUN_FOLDER or _OUR_TEMP.match(p.name))
+        if not ours:
+            out.append(p.name + ("/" if p.is_dir() else ""))
+    return out
+
+
+def _short(value) -> str:
+    return "a room of its own" if isinstance(value, dict) else repr(value)
 
 
 def check_out(out, config: TrainConfig, overwrite: bool = False) -> None:
-    """Refuse early to overwrite a folder holding another run (unless ``overwrite``)."""
+    """Refuse early, before any work, a run folder ``out`` that is not ours to write: the current
+    folder or one that holds it; a folder with anything but a run's files (:data:`RUN_FOLDER`),
+    whatever ``overwrite`` says; without ``overwrite``, a folder that holds a run (this one,
+    another, or a corrupt one: ``corrupt: <file>``)."""
     out = Path(out)
+    check_not_cwd(out)
     if out.exists() and not out.is_dir():
         raise InputError(f"{out} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not overwrite:
-        if not (out / "config.json").is_file():
-            raise InputError(f"{out} exists and is not a run folder; choose another --out or pass --overwrite")
-        stored = stored_identity(out)
-        if stored == config.identity():
-            raise InputError(f"{out} already holds this run (load it with src.load_run); choose another --out "
-                             "or pass --overwrite")
-        differ = [f"{k} {stored[k]!r} there, {v!r} here" for k, v in config.identity().items()
-                  if stored is not None and stored.get(k) != v]
-        what = f" ({'; '.join(differ[:4])}{'; ...' if len(differ) > 4 else ''})" if differ else ""
-        raise InputError(f"{out} already holds another run{what}; choose another --out or pass --overwrite")
+    if out.is_dir() and any(out.iterdir()):
+        foreign = foreign_entries(out)
+        if foreign:
+            shown = ", ".join(foreign[:4]) + (", ..." if len(foreign) > 4 else "")
+            raise InputError(f"{out} is not a run folder: it holds {shown}, which no run writes (a run folder holds "
+                             f"only {', '.join(RUN_FOLDER)}); nothing was changed: choose another --out")
+        if not overwrite:
+            stored = stored_identity(out)
+            if stored is None:
+                raise InputError(f"{out} holds an experiment's files ({', '.join(p.name for p in out.iterdir())}) but "
+                                 "no run; choose another --out or pass --overwrite to replace them")
+            check_run(out)
+            if stored == config.identity():
+                raise InputError(f"{out} already holds this run (load it with src.load_run); choose another --out "
+                                 "or pass --overwrite")
+            differ = [f"{k} {_short(stored.get(k))} there, {_short(v)} here" for k, v in config.identity().items()
+                      if stored.get(k) != v]
+            what = f" ({'; '.join(differ[:4])}{'; ...' if len(differ) > 4 else ''})" if differ else ""
+            raise InputError(f"{out} already holds another run{what}; choose another --out or pass --overwrite")
     check_folder_writable(out.parent)
 
 
@@ -149,7 +189,7 @@ def save_run(run: Run, out, overwrite: bool = False, options: RunOptions | None 
     try:
         # the folder is where config.json lies: recording its path would name this machine's folders
         shown = {k: v for k, v in asdict(options or RunOptions()).items() if k != "out"}
-        cfg = {"train": asdict(run.config), "options": shown,
+        cfg = {"train": run.config.to_dict(), "options": shown,
                "model": run.config.model_config().to_dict(), "version": __version__}
         write_json(tmp / "config.json", cfg)
         torch.save(run.model.state_dict(), tmp / "model.pt")
@@ -171,34 +211,47 @@ def save_run(run: Run, out, overwrite: bool = False, options: RunOptions | None 
 
 
 def load_config(folder) -> TrainConfig:
-    """The :class:`TrainConfig` stored in a run folder."""
+    """The :class:`TrainConfig` stored in a run folder (``corrupt: <file>`` if it does not read)."""
     path = Path(folder) / "config.json"
     try:
-        d = json.loads(path.read_text())["train"]
+        d = read_json(path)["train"]
+        return TrainConfig.from_dict(d)
     except FileNotFoundError:
         raise InputError(f"{folder} is not a run folder (no config.json)") from None
-    except (OSError, ValueError, KeyError, TypeError):
-        raise InputError(f"{path} is corrupt") from None
-    return TrainConfig.from_dict(d)
+    except InputError as err:
+        if str(err).startswith("corrupt: "):
+            raise
+        raise InputError(f"corrupt: {path} ({err})") from None
+    except (KeyError, TypeError, AttributeError) as err:
+        raise InputError(f"corrupt: {path} (not a run's config: {type(err).__name__} {err})") from None
 
 
 def load_model(path, model_config: ModelConfig | None = None) -> PredictiveModel:
-    """Load a ``model.pt`` state_dict (``weights_only=True``) into a model of ``model_config``."""
+    """Load a ``model.pt`` state_dict (``weights_only=True``) into a model of ``model_config``;
+    a file that does not load is ``corrupt: <path>``."""
     model = PredictiveModel(model_config or ModelConfig())
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
     except FileNotFoundError:
         raise InputError(f"no model file at {path}") from None
     except Exception as err:  # torch raises many kinds for a damaged file
-        raise InputError(f"{path} is corrupt or not a model file ({type(err).__name__})") from None
+        raise InputError(f"corrupt: {path} (not a model file: {type(err).__name__})") from None
     if not isinstance(state, dict):
-        raise InputError(f"{path} does not hold a state_dict")
+        raise InputError(f"corrupt: {path} (it does not hold a state_dict)")
     try:
         model.load_state_dict(state)
     except RuntimeError:
-        raise InputError(f"{path} does not match the model config (different layer sizes?)") from None
+        raise InputError(f"corrupt: {path} (it does not match the model config: different layer sizes?)") from None
     model.eval()
     return model
+
+
+def _load_latents(path: Path) -> dict:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as err:
+        raise InputError(f"corrupt: {path} (it does not load: {type(err).__name__})") from None
 
 
 def load_run(folder) -> Run:
@@ -206,34 +259,36 @@ def load_run(folder) -> Run:
 
     A folder shipped without its ``latents.npz`` (the investigation keeps only the weights,
     the config and the history of each run) loads with ``latents=None``;
-    :func:`src.learning.train.validation_latents` makes them again from the weights."""
+    :func:`src.learning.train.validation_latents` makes them again from the weights. A file that
+    does not load, or a weights or history file that is missing beside ``config.json``, is named in
+    one line: ``corrupt: <file>``."""
     folder = Path(folder)
     config = load_config(folder)
+    for name in ("model.pt", "history.json"):
+        if not (folder / name).is_file():
+            raise InputError(f"corrupt: {folder / name} (missing: the folder holds config.json but not {name})")
     model = load_model(folder / "model.pt", config.model_config())
-    try:
-        history = json.loads((folder / "history.json").read_text())
-        latents = None
-        if (folder / "latents.npz").is_file():
-            with np.load(folder / "latents.npz") as z:
-                latents = {k: z[k] for k in z.files}
-    except FileNotFoundError as err:
-        raise InputError(f"{folder} is an incomplete run folder ({Path(err.filename).name} missing)") from None
-    except (OSError, ValueError, EOFError) as err:
-        raise InputError(f"{folder} holds a corrupt file ({type(err).__name__})") from None
+    history = read_json(folder / "history.json")
+    if not isinstance(history, dict):
+        raise InputError(f"corrupt: {folder / 'history.json'} (not a run's history)")
+    latents = _load_latents(folder / "latents.npz") if (folder / "latents.npz").is_file() else None
     return Run(config, model, history, latents, folder)
 
 
+def check_run(folder) -> None:
+    """Refuse, in one line (``corrupt: <file>``), a run folder whose files do not load."""
+    load_run(folder)
+
+
 def find_run(config: TrainConfig, folders) -> Run | None:
-    """The first of ``folders`` that holds a whole run of ``config`` (equal identity), or None."""
+    """The first of ``folders`` that holds a run of ``config`` (equal identity), or None when none
+    does. A folder whose run does not load is refused (``corrupt: <file>``), not skipped: a corrupt
+    file is named, and the run it held is not trained again over it."""
     for folder in folders:
-        if stored_identity(folder) != config.identity():
-            continue
-        try:
+        if stored_identity(folder) == config.identity():
             return load_run(folder)
-        except InputError:
-            continue
     return None
 
 
-__all__ = ["Run", "RUN_FILES", "HISTORY", "LATENTS", "run_name", "save_run", "check_out", "load_config", "load_model", "load_run", "find_run",
+__all__ = ["Run", "RUN_FILES", "EXPERIMENT_FILES", "RUN_FOLDER", "foreign_entries", "check_run", "HISTORY", "LATENTS", "run_name", "save_run", "check_out", "load_config", "load_model", "load_run", "find_run",
            "stored_identity"]

@@ -34,8 +34,7 @@ import torch
 
 from ..errors import InputError
 from ..world.moves import outcomes
-from ..world.physics import RADIUS
-from ..world.rooms import Room, as_room, stripe_width
+from ..world.rooms import Room, as_room
 from ..world.trajectory import Trajectory, collect
 from .checkpoint import TrainingState, checkpoint_path, resume, save_checkpoint
 from .config import RunOptions, TrainArgs, TrainConfig, given_walk
@@ -54,6 +53,7 @@ from .loss import (
     validation,
     window_weights,
 )
+from .matching import check_matching, check_observations, load_matching
 from .model import PredictiveModel
 from .runs import Run, check_out, save_run
 from .step import evaluate, make_batches, reference_losses, tensors
@@ -104,36 +104,6 @@ def inputs_for(config: TrainConfig, traj: Trajectory, device="cpu", room: Room |
     return tensors(traj, config.actions, config.seed, device, extras)
 
 
-def check_matching(config: TrainConfig, traj: Trajectory, source: str = "the trajectory") -> Trajectory:
-    """Return ``traj`` if it is the walk ``config`` describes, else refuse in one line: its room,
-    its length (``steps``), its seed (where it records one: a hand-made walk has none), its policy,
-    fog, field of view and body (radius, sticky walls, texture) must be the config's. :meth:`TrainConfig.for_trajectory`
-    builds the config that matches a trajectory."""
-    m = traj.meta
-    have = dict(room=m.get("room"), steps=len(traj), policy=m.get("policy"), fog=m.get("fog"))
-    want = dict(room=config.room, steps=config.steps, policy=config.policy, fog=config.fog)
-    if m.get("seed") is not None:
-        have["seed"], want["seed"] = m["seed"], config.seed
-    bad = [f"{k} {have[k]!r} (expected {v!r})" for k, v in want.items() if have[k] != v]
-    if not math.isclose(m.get("fov", config.fov_rad), config.fov_rad):
-        bad.append(f"fov {m.get('fov')!r} rad (expected {config.fov_rad!r})")
-    if not math.isclose(m.get("radius", RADIUS), RADIUS):
-        bad.append(f"radius {m.get('radius')!r} (expected {RADIUS!r})")
-    body = dict(sticky=(bool(m.get("sticky", False)), config.sticky),
-                texture=(float(m.get("texture", 0.0)), stripe_width(config.texture)))
-    bad += [f"{k} {got!r} (expected {want!r})" for k, (got, want) in body.items() if got != want]
-    if bad:
-        hint = "" if source != "the trajectory" else "; TrainConfig.for_trajectory(traj) builds the config that matches"
-        raise InputError(f"{source} does not match the run: " + ", ".join(bad) + hint)
-    return traj
-
-
-def load_matching(config: TrainConfig, path) -> Trajectory:
-    """Load the trajectory file ``path`` and check that it is the one ``config`` describes
-    (:func:`check_matching`)."""
-    return check_matching(config, Trajectory.load(path, room=config.room), str(path))
-
-
 def walk_stops(traj: Trajectory, room) -> dict:
     """What a walk met, counted from the simulator's labels (``src.world.moves``) after training,
     for the report only (no learner reads it): ``steps``, and the stops at the middle wall
@@ -182,6 +152,8 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
         trajectory = load_matching(config, options.data)
     elif trajectory is not None:
         check_matching(config, trajectory)
+    if trajectory is not None:
+        check_observations(trajectory)   # images in [0, 1], (T, 3, 256): not a wrapper's rescaled numbers
     room = as_room(config.room)   # the one conversion of the room's name: every step below gets the Room
     traj = trajectory if trajectory is not None else collect_for(config, room)
     n, k = config.n, config.rollout
@@ -209,7 +181,7 @@ def train(config: TrainConfig, trajectory: Trajectory | None = None, options: Ru
     bar = range(state.epoch, config.epochs)
     if options.progress:
         from tqdm.auto import tqdm
-        bar = tqdm(bar, desc=f"{config.room}/{config.actions}/seed {config.seed}", unit="epoch",
+        bar = tqdm(bar, desc=f"{config.room_name}/{config.actions}/seed {config.seed}", unit="epoch",
                    initial=state.epoch, total=config.epochs)
     t_start = time.perf_counter() - state.seconds
     for epoch in bar:
@@ -301,5 +273,6 @@ def cli_train(args: TrainArgs) -> None:
 
 
 __all__ = ["train", "TrainConfig", "RunOptions", "BUMP_WEIGHT", "CHANGE_FLOOR", "CHANGED", "MOVE_WEIGHT", "collect_for", "inputs_for",
-           "lr_factor", "validation_latents", "pick_device", "load_matching", "check_matching", "bump_windows", "walk_stops",
+           "lr_factor", "validation_latents", "pick_device", "load_matching", "check_matching", "check_observations",
+           "bump_windows", "walk_stops",
            "cli_train"]
