@@ -22,11 +22,20 @@ metrics. The sub-packages are the layers, bottom to top: world, learning, measur
 
 ``import src`` is quick: the names load on first use (PEP 562), and ``import
 src.measures.metrics`` loads neither the simulator nor torch. It registers the Gymnasium
-environments (:mod:`src.world.registration`) without importing the simulator.
+environments (:mod:`src.world.registration`) without importing the simulator. ``src.metrics`` is
+a module too: ``from src.metrics import all_metrics`` and ``import src.metrics`` give
+:mod:`src.measures.metrics` itself (:class:`_Alias`, loaded on first use).
+
+A folder of one's own named ``src/`` beside a script or notebook hides this package from it
+(Python looks in the script's folder first): rename that folder. ``python -m src`` warns when the
+current folder holds one.
 """
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
 
 from .version import __version__ as __version__  # re-exported: src.__version__
 from .world.registration import register_envs
@@ -48,6 +57,27 @@ _NAMES = {
 """Public name -> the module (under ``src``) that defines it."""
 _MODULES = {"metrics": "measures.metrics"}
 """Modules on the face: ``src.metrics`` is :mod:`src.measures.metrics`."""
+
+
+class _Alias(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Makes each module of :data:`_MODULES` importable under its face name (``from src.metrics
+    import all_metrics``), as the very module object of its real path, imported only when asked."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        short = fullname[len(__name__) + 1:] if fullname.startswith(__name__ + ".") else None
+        return importlib.util.spec_from_loader(fullname, self) if short in _MODULES else None
+
+    def create_module(self, spec):
+        self._real = importlib.import_module(f".{_MODULES[spec.name.rsplit('.', 1)[1]]}", __name__)
+        self._spec = self._real.__spec__
+        return self._real
+
+    def exec_module(self, module):
+        module.__spec__ = self._spec   # the import system set the alias's spec on it: keep the module its own
+
+
+if not any(isinstance(f, _Alias) for f in sys.meta_path):
+    sys.meta_path.append(_Alias())   # after the path finders: only names they do not find
 
 ENV_IDS = register_envs()   # "Flatland-<room>-v0" and "Flatland-<room>-normalised-v0" for each room
 PUBLIC = ("__version__", "ENV_IDS", *_MODULES, *_NAMES)

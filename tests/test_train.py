@@ -214,7 +214,6 @@ def test_bump_weighting_is_a_privileged_control_that_only_touches_bump_windows()
 def test_label_free_settings_read_no_simulator_label(weighting, extra):
     """A label-free setting trains identically on a trajectory whose simulator labels (which
     moves were blocked, and the poses) are scrambled: it reads only images and actions."""
-    import math
 
     from src.world.trajectory import Trajectory, collect
 

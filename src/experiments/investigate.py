@@ -31,19 +31,18 @@ Resumable: each run is a folder with its ``probe.json``; a finished run is skipp
 from __future__ import annotations
 
 import contextlib
-import json
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, write_json, write_text
+from ..errors import InputError, read_json, write_json, write_text
 from ..learning.checkpoint import checkpoint_path
 from ..learning.config import RunOptions, TrainConfig
 from ..learning.data import CONDITIONS
 from ..learning.explore import FORMS
-from ..learning.runs import find_run, run_name, save_run
+from ..learning.runs import check_ours, check_run, find_run, run_name, save_run
 from ..learning.train import collect_for, train, walk_stops
 from ..measures.metrics import all_metrics
 from ..measures.probe import loss_shares, match_occupancy, occupancy, signal_counts
@@ -54,6 +53,7 @@ from .cluster import connect, parse_scheduler
 from .investigate_figures import draw
 from .investigate_measure import measure, probe_trajectory, upgrade
 from .investigate_report import summary_markdown
+from .outputs import check_results_folder, mark_results_folder
 from .runner import run_many
 from .settings import (
     ATTRIBUTION,
@@ -166,31 +166,47 @@ def compute(task) -> dict:
 
 
 def stored_probe(folder: Path, config: TrainConfig) -> dict | None:
-    """The ``probe.json`` row in ``folder`` if it measured a run of ``config`` (equal identity), else None."""
-    try:
-        row = json.loads((folder / "probe.json").read_text())
-    except (OSError, ValueError):
+    """The ``probe.json`` row in ``folder`` if it measured a run of ``config`` (equal identity), else
+    None (also when there is none). A ``probe.json`` that does not read is refused in one line
+    (``corrupt: <file>``), not measured over."""
+    path = folder / "probe.json"
+    if not path.is_file():
         return None
-    ok = isinstance(row.get("identity"), dict) and TrainConfig.from_dict(row["identity"]).identity() == config.identity()
+    row = read_json(path)
+    try:
+        ok = isinstance(row.get("identity"), dict) and TrainConfig.from_dict(row["identity"]).identity() == config.identity()
+    except (AttributeError, TypeError, InputError) as err:
+        raise InputError(f"corrupt: {path} (not a probe row: {type(err).__name__})") from None
     return row if ok else None
 
 
-def run_all(a: InvestigateArgs, client=None) -> None:
-    """Train and measure every run of ``a`` that is not measured yet (most telling settings first),
-    in the local pool or, with ``a.scheduler``, on the Dask cluster (``client``, if connected)."""
+def plan(a: InvestigateArgs) -> tuple[list, list]:
+    """The runs of ``a`` that are not measured yet, most telling settings first, and their names.
+    Every folder is checked here, before any work: one that holds anything no run writes, or whose
+    files do not load, is refused in one line (``corrupt: <file>``)."""
     todo, names = [], []
     order = sorted(tasks(a), key=lambda t: (PRIORITY.index(t[0]) if t[0] in PRIORITY else len(PRIORITY), t[4]))
     for label, overrides, room, actions, seed in order:
         config = run_config(a, overrides, room, actions, seed, label)
         folder = run_folder(a, label, config)
+        check_ours(folder)
         stored = stored_probe(folder, config)
         if stored is not None and stored.get("probe_version") == PROBE_VERSION:
+            if (folder / "config.json").is_file():
+                check_run(folder)   # a measured run's weights are read again by later parts and readers
             continue
         candidates = ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]
         found = find_run(config, candidates)
         old = stored if found is not None and stored is not None and stored.get("probe_version") == 2 else None
         todo.append((label, config, found, a.probe_steps, a.device, old, str(checkpoint_path(folder))))
         names.append(f"{label}/{run_name(room, actions, seed)}")
+    return todo, names
+
+
+def run_all(a: InvestigateArgs, client=None, planned: tuple[list, list] | None = None) -> None:
+    """Train and measure every run of ``a`` that is not measured yet (:func:`plan`, or ``planned``),
+    in the local pool or, with ``a.scheduler``, on the Dask cluster (``client``, if connected)."""
+    todo, names = plan(a) if planned is None else planned
 
     def write(task, result):
         label, config = task[0], task[1]
@@ -216,7 +232,7 @@ def finished_rows(a: InvestigateArgs) -> list[dict]:
         config = run_config(a, overrides, room, actions, seed, label)
         path = run_folder(a, label, config) / "probe.json"
         if path.is_file():
-            row = json.loads(path.read_text())
+            row = read_json(path)
             if row.pop("probe_version", None) != PROBE_VERSION:
                 continue
             row.pop("identity", None)
@@ -232,7 +248,7 @@ def _walk_fields(folder: Path, config: TrainConfig) -> dict:
     them on a walk that its config fixes (not a curious one) gets them now, written once into its
     ``history.json``; a curious walk's are known only from its history."""
     hist_path = folder / "history.json"
-    history = json.loads(hist_path.read_text())
+    history = read_json(hist_path)
     if "walk_stops" not in history:
         if config.policy in FORMS:
             return {}
@@ -310,8 +326,12 @@ def cli_investigate(a: InvestigateArgs) -> None:
     bad = set(a.conditions) - set(CONDITIONS)
     if bad:
         raise InputError(f"unknown action condition(s) {', '.join(sorted(bad))}; choose from {', '.join(CONDITIONS)}")
-    tasks(a)   # an unknown setting fails here, before anything is written
+    for label, overrides, room, actions, seed in tasks(a):   # an unknown setting fails here, before anything is written
+        run_config(a, overrides, room, actions, seed, label).validate()
+    if a.probe_steps < 100:
+        raise InputError(f"--probe-steps must be at least 100, got {a.probe_steps}")
     parse_scheduler(a.scheduler)
+    check_results_folder(a.out, "investigate")
     # a scheduler is reached before anything is written; an unreachable one fails here
     with connect(a.scheduler) if a.scheduler else contextlib.nullcontext() as client:
         _investigate(a, client)
@@ -319,7 +339,8 @@ def cli_investigate(a: InvestigateArgs) -> None:
 
 def _investigate(a: InvestigateArgs, client) -> None:
     out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
+    planned = plan(a)   # every run folder checked (corrupt files named) before any work
+    mark_results_folder(out, "investigate")
     t0 = time.perf_counter()
     # Each table is merged with the one already in --out: a new row replaces the old row with
     # the same key, and rows this call did not make (other seeds, other settings, runs whose
@@ -327,7 +348,7 @@ def _investigate(a: InvestigateArgs, client) -> None:
     count_rows = merge_rows(read_csv(out / "counts.csv"), counts(a) if "counts" in a.parts else [], COUNT_KEY)
     if count_rows:
         write_csv(out / "counts.csv", count_rows)
-    run_all(a, client)
+    run_all(a, client, planned)
     rows = merge_rows(read_csv(out / "probe.csv"), finished_rows(a), PROBE_KEY)
     if rows:
         write_csv(out / "probe.csv", rows)
@@ -348,4 +369,4 @@ def _investigate(a: InvestigateArgs, client) -> None:
 
 
 __all__ = ["InvestigateArgs", "PARTS", "tasks", "probe_trajectory", "run_config", "run_folder", "measure", "compute",
-           "run_all", "finished_rows", "counts", "coverage", "shares", "cli_investigate"]
+           "plan", "run_all", "finished_rows", "counts", "coverage", "shares", "cli_investigate"]

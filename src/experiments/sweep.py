@@ -13,22 +13,22 @@ again without retraining.
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from ..errors import InputError, write_json
+from ..errors import InputError, read_json, write_json
 from ..learning.checkpoint import checkpoint_path
 from ..learning.config import RunOptions, TrainConfig
 from ..learning.data import CONDITIONS
-from ..learning.runs import find_run, run_name, save_run, stored_identity
+from ..learning.runs import check_ours, check_run, find_run, run_name, save_run, stored_identity
 from ..learning.train import train, validation_latents
 from ..measures.metrics import all_metrics
 from ..options import arg
 from ..world.rooms import ROOM_NAMES
 from .cluster import connect, parse_scheduler
+from .outputs import check_results_folder, mark_results_folder
 from .runner import run_many
 from .sweep_report import summarise
 from .tables import read_csv
@@ -84,10 +84,14 @@ def compute(task) -> dict:
 
 
 def finished(folder: Path, config: TrainConfig) -> dict | None:
-    """The metrics of a finished run of ``config`` in ``folder``, or None."""
+    """The metrics of a finished run of ``config`` in ``folder``, or None. A folder that holds
+    anything no run writes, or whose files do not load, is refused in one line (``corrupt:
+    <file>``): never skipped, never trained over."""
+    check_ours(folder)
     if stored_identity(folder) != config.identity() or not (folder / "metrics.json").is_file():
         return None
-    return json.loads((folder / "metrics.json").read_text())
+    check_run(folder)
+    return read_json(folder / "metrics.json")
 
 
 def check_args(a: SweepArgs) -> None:
@@ -97,9 +101,11 @@ def check_args(a: SweepArgs) -> None:
     for c in a.conditions:
         if c not in CONDITIONS:
             raise InputError(f"unknown action condition {c!r}; choose one of: {', '.join(CONDITIONS)}")
-    if a.seeds < 1 or a.jobs < 1:
-        raise InputError("--seeds and --jobs must be >= 1")
+    if a.seeds < 1 or a.jobs < 1 or not a.rooms or not a.conditions:
+        raise InputError("--seeds and --jobs must be >= 1, and --rooms and --conditions name at least one each")
+    run_config(a, a.rooms[0], a.conditions[0], 0).validate()   # --epochs, --steps, --state-dim: before any work
     parse_scheduler(a.scheduler)
+    check_results_folder(a.out, "reproduce", existing=a.figures_only)
 
 
 def sweep(a: SweepArgs) -> list[dict]:
@@ -107,7 +113,7 @@ def sweep(a: SweepArgs) -> list[dict]:
     check_args(a)
     configs = [run_config(a, r, c, s) for s in range(a.seeds) for r in a.rooms for c in a.conditions]
     if a.figures_only:
-        return [json.loads((run_folder(a, c) / "metrics.json").read_text()) for c in configs
+        return [read_json(run_folder(a, c) / "metrics.json") for c in configs
                 if (run_folder(a, c) / "metrics.json").is_file()]
 
     def write(task, result):
@@ -119,7 +125,6 @@ def sweep(a: SweepArgs) -> list[dict]:
 
     # a scheduler is reached before anything is written; an unreachable one fails here
     with connect(a.scheduler) if a.scheduler else contextlib.nullcontext() as client:
-        (Path(a.out) / "runs").mkdir(parents=True, exist_ok=True)
         rows, todo = [], []
         for c in configs:
             done = finished(run_folder(a, c), c)
@@ -127,6 +132,8 @@ def sweep(a: SweepArgs) -> list[dict]:
                 rows.append(done)
             else:
                 todo.append((c, find_run(c, [run_folder(a, c)]), a.device, str(checkpoint_path(run_folder(a, c)))))
+        mark_results_folder(a.out, "reproduce")   # every folder checked: now the sweep may write
+        (Path(a.out) / "runs").mkdir(parents=True, exist_ok=True)
         names = [run_name(c.room, c.actions, c.seed) for c, *_ in todo]
         results = run_many(compute, todo, a.jobs, a.progress, "runs", names, on_result=write, scheduler=client)
     return rows + [r["row"] for r in results]

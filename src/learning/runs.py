@@ -146,6 +146,19 @@ def foreign_entries(folder) -> list[str]:
     return out
 
 
+def check_ours(folder) -> None:
+    """Refuse, in one line, a folder that holds anything no run writes (:data:`RUN_FOLDER`): it is not
+    ours to replace, whatever the options say. A folder that does not exist is fine."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"{folder} exists and is not a folder")
+    foreign = foreign_entries(folder) if folder.is_dir() else []
+    if foreign:
+        shown = ", ".join(foreign[:4]) + (", ..." if len(foreign) > 4 else "")
+        raise InputError(f"{folder} is not a run folder: it holds {shown}, which no run writes (a run folder holds "
+                         f"only {', '.join(RUN_FOLDER)}); nothing was changed: choose another --out")
+
+
 def _short(value) -> str:
     return "a room of its own" if isinstance(value, dict) else repr(value)
 
@@ -157,14 +170,8 @@ def check_out(out, config: TrainConfig, overwrite: bool = False) -> None:
     another, or a corrupt one: ``corrupt: <file>``)."""
     out = Path(out)
     check_not_cwd(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out} exists and is not a folder")
+    check_ours(out)
     if out.is_dir() and any(out.iterdir()):
-        foreign = foreign_entries(out)
-        if foreign:
-            shown = ", ".join(foreign[:4]) + (", ..." if len(foreign) > 4 else "")
-            raise InputError(f"{out} is not a run folder: it holds {shown}, which no run writes (a run folder holds "
-                             f"only {', '.join(RUN_FOLDER)}); nothing was changed: choose another --out")
         if not overwrite:
             stored = stored_identity(out)
             if stored is None:
@@ -290,5 +297,5 @@ def find_run(config: TrainConfig, folders) -> Run | None:
     return None
 
 
-__all__ = ["Run", "RUN_FILES", "EXPERIMENT_FILES", "RUN_FOLDER", "foreign_entries", "check_run", "HISTORY", "LATENTS", "run_name", "save_run", "check_out", "load_config", "load_model", "load_run", "find_run",
+__all__ = ["Run", "RUN_FILES", "EXPERIMENT_FILES", "RUN_FOLDER", "foreign_entries", "check_ours", "check_run", "HISTORY", "LATENTS", "run_name", "save_run", "check_out", "load_config", "load_model", "load_run", "find_run",
            "stored_identity"]
