@@ -58,10 +58,10 @@ def cmd_collect(a: CollectArgs) -> None:
     # every argument first: a bad one costs no walk of 10,000 steps
     if not a.out.endswith(".npz"):
         raise InputError(f"trajectory files end in .npz, got {a.out}")
-    check_new_file(a.out, a.overwrite)
     _whole("steps", a.steps, 1)
     _whole("seed", a.seed, 0)
     check_fog(a.fog)
+    check_new_file(a.out, a.overwrite)
     traj = collect(a.room, steps=a.steps, seed=a.seed, policy=a.policy, fog=a.fog, progress=True)
     traj.save(a.out, overwrite=a.overwrite)
     print(f"wrote {a.out}: {len(traj)} steps in {a.room} (seed {a.seed})")
@@ -71,8 +71,8 @@ def cmd_show(a: ShowArgs) -> None:
     suffix = "." + a.out.rsplit(".", 1)[-1] if "." in a.out else ".png"
     if suffix not in (".png", ".svg", ".pdf"):
         raise InputError(f"output must end in .png, .svg or .pdf, got {a.out}")
-    check_new_file(a.out, a.overwrite)
     _whole("seed", a.seed, 0)
+    check_new_file(a.out, a.overwrite)
     fig = show_figure(a.room, seed=a.seed)
     with atomic_path(a.out, suffix) as tmp:
         fig.savefig(tmp, dpi=120, format=suffix[1:])

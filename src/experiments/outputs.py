@@ -4,9 +4,11 @@ An experiment rewrites its own files in its ``--out``: its tables (merged, so th
 another seed or setting is lost), its summary, its figures and its run folders. Those are the
 files the package wrote, and only a **results folder the package recognises** holds them: one
 that holds the command's record (``sweep.json``, ``investigate.json``, which the shipped
-``results/`` and ``results/invisible/`` have) or the mark (:data:`MARK`) that the command leaves
+``results/`` and ``results/invisible/`` have) or the mark (:data:`MARKS`) that the command leaves
 in a new or empty folder before its first run, so that an interrupted first call can resume.
-Any other non-empty folder is refused before any work: its files are someone's, not ours.
+Any other non-empty folder is refused before any work: its files are someone's, not ours. Each
+command recognises its own folders only: both write a ``summary.md``, so ``investigate --out
+results`` would overwrite the sweep's.
 """
 from __future__ import annotations
 
@@ -16,14 +18,14 @@ from ..errors import InputError, check_folder_writable, write_text
 
 RECORDS = {"reproduce": "sweep.json", "investigate": "investigate.json"}
 """The record each command writes into its results folder when it finishes."""
-MARK = ".embodied-topology-results"
-"""The file a command leaves in a new or empty results folder before its first run."""
+MARKS = {command: f".embodied-topology-{command}" for command in RECORDS}
+"""The file each command leaves in a new or empty results folder before its first run."""
 
 
 def recognised(out, command: str) -> bool:
-    """Is ``out`` a results folder of ``command`` (its record or :data:`MARK` in it)?"""
+    """Is ``out`` a results folder of ``command`` (its record or its mark in it)?"""
     out = Path(out)
-    return (out / RECORDS[command]).is_file() or (out / MARK).is_file()
+    return (out / RECORDS[command]).is_file() or (out / MARKS[command]).is_file()
 
 
 def check_results_folder(out, command: str, existing: bool = False) -> Path:
@@ -44,10 +46,10 @@ def check_results_folder(out, command: str, existing: bool = False) -> Path:
 
 
 def mark_results_folder(out, command: str) -> None:
-    """Leave :data:`MARK` in ``out`` (created if needed) unless it is recognised already."""
+    """Leave the command's mark (:data:`MARKS`) in ``out`` (created if needed) unless it is recognised already."""
     out = Path(out)
     if not recognised(out, command):
-        write_text(out / MARK, f"a results folder of `python -m src {command}`: it may rewrite its own files here\n")
+        write_text(out / MARKS[command], f"a results folder of `python -m src {command}`: it may rewrite its own files here\n")
 
 
-__all__ = ["RECORDS", "MARK", "recognised", "check_results_folder", "mark_results_folder"]
+__all__ = ["RECORDS", "MARKS", "recognised", "check_results_folder", "mark_results_folder"]
