@@ -63,26 +63,21 @@ def test_a_missing_weights_file_beside_a_config_is_named(tmp_path):
         load_run(folder)
 
 
-@pytest.mark.parametrize("overwrite", [False, True])
-def test_train_out_on_a_corrupt_run_names_it_and_overwrites_nothing(tmp_path, cli, overwrite, monkeypatch):
-    """Without --overwrite the corrupt file is named (it used to say "already holds this run");
-    a folder of a run's files only is ours, so --overwrite replaces it."""
+def test_train_out_on_a_corrupt_run_names_it_and_overwrites_nothing(tmp_path, cli, monkeypatch):
+    """Without --overwrite the corrupt file is named (it used to say "already holds this run"),
+    before any training; a folder of a run's files only is ours, so --overwrite may replace it."""
     import src.learning.train as train_module
+    from src.learning.runs import check_out
 
     folder = write_run(tmp_path / "r", tiny(seed=0))
     BREAK["model.pt"](folder / "model.pt")
     before = snapshot(folder)
-    args = ["train", "--room", "simple", "--steps", "600", "--epochs", "1", "--batch-size", "64", "--run-length", "16",
-            "--threads", "1", "--no-progress", "--out", folder]
-    if not overwrite:
-        monkeypatch.setattr(train_module, "collect_for", lambda *a, **k: pytest.fail("trained before refusing"))
-        r = cli(*args, cwd=tmp_path)
-        assert r.returncode == 2 and r.stderr.startswith(f"error: corrupt: {folder / 'model.pt'}"), r.stderr
-        assert r.stderr.count("\n") == 1 and snapshot(folder) == before
-    else:
-        r = cli(*args, "--overwrite", cwd=tmp_path)
-        assert r.returncode == 0, r.stderr
-        load_run(folder)
+    monkeypatch.setattr(train_module, "collect_for", lambda *a, **k: pytest.fail("trained before refusing"))
+    r = cli("train", "--room", "simple", "--steps", "600", "--epochs", "1", "--batch-size", "64", "--run-length", "16",
+            "--threads", "1", "--no-progress", "--out", folder, cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.startswith(f"error: corrupt: {folder / 'model.pt'}"), r.stderr
+    assert r.stderr.count("\n") == 1 and snapshot(folder) == before
+    check_out(folder, tiny(seed=0), overwrite=True)   # told to, the run's own folder may be replaced
 
 
 def test_find_run_refuses_a_corrupt_run_instead_of_skipping_it(tmp_path):

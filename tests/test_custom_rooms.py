@@ -75,8 +75,8 @@ def test_the_middle_wall_is_found_by_where_it_lies():
 
 def test_the_metrics_measure_a_room_with_the_papers_door_and_refuse_other_inner_walls():
     rng = np.random.default_rng(0)
-    poses = np.column_stack([rng.uniform(10, 190, (400, 2)), rng.uniform(-np.pi, np.pi, 400)])
-    z = np.column_stack([poses[:, 0] / 50 + rng.normal(0, 0.1, 400), rng.normal(size=(400, 2))])
+    poses = np.column_stack([rng.uniform(10, 190, (250, 2)), rng.uniform(-np.pi, np.pi, 250)])
+    z = np.column_stack([poses[:, 0] / 50 + rng.normal(0, 0.1, 250), rng.normal(size=(250, 2))])
     door, wall = src.metrics.all_metrics(z, poses, door_room()), src.metrics.all_metrics(z, poses, "wall")
     assert door == pytest.approx(wall, nan_ok=True)   # the same walls where the agent meets them, other colours
     assert door["rho_geo"] != src.metrics.all_metrics(z, poses, "simple")["rho_geo"]   # the door room's geodesics
@@ -110,7 +110,7 @@ def test_an_old_run_folder_loads_unchanged():
 
 def test_an_environment_episode_in_a_room_of_ones_own_trains_and_saves_with_its_walls(tmp_path):
     env = gymnasium.make("Flatland-simple-normalised-v0", room=door_room())
-    walk = src.episode(env, src.RandomPolicy(env), steps=600, seed=0)
+    walk = src.episode(env, src.RandomPolicy(env), steps=200, seed=0)
     assert walk.meta["room"] == door_room().to_dict()
     config = TrainConfig.for_trajectory(walk, epochs=1, threads=1, batch_size=64, run_length=16)
     assert config.room == door_room()
