@@ -155,10 +155,12 @@ def test_every_argument_is_checked_before_the_work_starts(tmp_path, args, named,
     assert not any(tmp_path.iterdir()), "nothing written"
 
 
-def test_collect_in_python_checks_its_camera_before_walking(no_work):
+def test_collect_and_walk_in_python_check_their_camera_before_walking(no_work):
     for kw, named in ((dict(fog=-3.0), "fog"), (dict(fov=90), "radians"), (dict(radius=-1.0), "radius")):
         with pytest.raises(InputError, match=named):
             src.collect("wall", 10_000, seed=0, **kw)
+        with pytest.raises(InputError, match=named):
+            src.walk("wall", (50.0, 100.0, 0.0), np.tile([[5.0, 0.0]], (10_000, 1)), **kw)
 
 
 def test_experiments_write_only_into_results_folders_they_recognise(tmp_path, cli, no_work):

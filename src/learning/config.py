@@ -261,8 +261,8 @@ class RunOptions:
 
     device: str = arg("auto", "auto, cpu or cuda", choices=("auto", "cpu", "cuda"))
     data: str = arg("", "train on this trajectory file (from `collect`) instead of collecting; it must match room, steps, seed, policy, fog, camera and body (sticky, texture)")
-    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none (in Python); a folder that holds another run is refused unless --overwrite")
-    overwrite: bool = arg(False, "replace an output folder that holds another run")
+    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: none (in Python); a folder that holds another run is refused unless --overwrite, one that holds anything else always, and so are the current folder and its parents")
+    overwrite: bool = arg(False, "replace an output folder that holds another run (only a run's files: a folder with anything else in it is never replaced)")
     progress: bool = arg(False, "show a progress bar")
     checkpoint: str = arg("", "file to keep a checkpoint in after every epoch, and to resume from when it exists (empty: .<out>.checkpoint.pt beside --out, removed once the run folder is written; none without --out)")
 
@@ -272,7 +272,7 @@ class TrainArgs(RunOptions, TrainConfig):
     """Train one predictive model and save its run folder."""
 
     progress: bool = arg(True, "show a progress bar")
-    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: runs/<room>-<actions>-<seed>; a folder that holds another run (other settings) is refused: give another --out, or --overwrite to replace it")
+    out: str = arg("", "run folder to write (config.json, model.pt, history.json, latents.npz); empty: runs/<room>-<actions>-<seed>; a folder that holds another run (other settings) is refused: give another --out, or --overwrite to replace it; a folder that holds anything but a run's files, the current folder and its parents are always refused")
 
     def config(self) -> TrainConfig:
         return TrainConfig(**{f.name: getattr(self, f.name) for f in fields(TrainConfig)})
