@@ -225,15 +225,17 @@ class TrainConfig:
         """A short run for a lab: the paper's settings (10,000 steps, 3-d state) with
         :data:`QUICK_EPOCHS` epochs instead of 40, then ``changes`` (any field).
 
-        One torch thread (``threads=1``): on a busy 2-core laptop two threads were 3.5x slower for
-        the same numbers. What to expect (measured on the 2-core development machine): the
-        validation loss ends below copying o_{n-1} (``history["reference"]["copy_last"]``) in
-        every room, by far in ``simple`` and ``invisible_wall`` (0.08-0.09 against 0.15 after
-        12 epochs already, seed 0), barely in ``wall``, whose copy is hard to beat (its colours
-        are low in contrast): 0.061 and 0.062 against 0.065 and 0.067 after 20 epochs (seeds 0
-        and 1). Fewer epochs are worse than copying there (12 epochs, seed 0: 0.069 against
-        0.065); the paper's 40 epochs reach 0.044-0.060 in ``wall`` (the shipped runs). An
-        epoch takes 0.4-1 s on an idle 2-core laptop, so a quick run takes about 10-20 s.
+        One torch thread (``threads=1``): on a busy 2-core laptop two threads were 3.5x slower
+        (issue 24). What to expect (measured with one thread on the 2-core development machine):
+        the validation loss ends below copying o_{n-1} (``history["reference"]["copy_last"]``)
+        in every room, by far in ``simple`` and ``invisible_wall`` (seed 0: 0.096 and 0.082
+        against 0.150 and 0.155 after 12 epochs already, 0.067 and 0.057 after 20), barely in
+        ``wall``, whose copy is hard to beat (its colours are low in contrast): 0.061 and 0.062
+        against 0.065 and 0.067 after 20 epochs (seeds 0 and 1). Fewer epochs are worse than
+        copying there (12 epochs, seed 0: 0.069 against 0.065); the paper's 40 epochs reach
+        0.044-0.060 in ``wall`` (the shipped runs). An epoch took 0.6-0.7 s when the machine
+        had a core to spare, so a quick run takes about 15 s (7-21 s an epoch when other jobs
+        held both cores).
         """
         return cls(**{"epochs": QUICK_EPOCHS, "threads": 1, **changes})
 
