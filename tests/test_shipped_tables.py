@@ -1,9 +1,9 @@
 """Every shipped table row that has a run folder agrees with that folder (issue 24, point 5).
 
 - quick: each row of ``results/summary.csv`` equals its run folder's ``metrics.json``, and each row of
-  ``results/invisible/probe.csv`` whose ``source`` folder holds a run equals that folder's
-  ``probe.json`` (the reading made from those very weights), at the current probe version; a row whose
-  folder holds no ``probe.json`` is one the summary must name as unread;
+  ``results/invisible/probe.csv`` equals the ``probe.json`` of its run folder (the reading made from
+  the weights its ``source`` names), at the current probe version; no row whose weights are kept lacks
+  that reading;
 - slow: one run folder per investigation setting, measured again from its weights, gives its
   ``probe.json`` (the readings to 1e-6; the kNN decodings, whose latents are made again, to 1e-3).
 """
@@ -42,6 +42,12 @@ def _folder(source) -> Path | None:
     return (ROOT / source) if isinstance(source, str) and source else None
 
 
+def _probe_folder(row) -> Path:
+    """Where the investigation keeps a row's reading: its run folder under results/invisible/runs (the
+    weights may lie elsewhere: a sweep run the investigation reused is named by ``source``)."""
+    return SHIPPED / "invisible" / "runs" / row["setting"] / f"{row['room']}-{row['actions']}-{row['seed']}"
+
+
 @pytest.mark.skipif(not (SHIPPED / "summary.csv").is_file(), reason="no shipped sweep")
 def test_every_sweep_row_is_its_folder_s_metrics():
     rows = read_csv(SHIPPED / "summary.csv")
@@ -57,8 +63,8 @@ def test_every_probe_row_with_a_folder_is_that_folder_s_reading():
     rows = read_csv(SHIPPED / "invisible" / "probe.csv")
     checked = 0
     for r in rows:
-        folder = _folder(r.get("source"))
-        if folder is None or not (folder / "probe.json").is_file():
+        folder = _probe_folder(r)
+        if not (folder / "probe.json").is_file():
             continue
         stored = json.loads((folder / "probe.json").read_text())
         assert stored.get("probe_version") == PROBE_VERSION, (str(folder), stored.get("probe_version"))
@@ -74,8 +80,7 @@ def test_a_row_whose_folder_has_weights_is_read_from_them():
     probe.json, and the table row is that reading (above)."""
     rows = read_csv(SHIPPED / "invisible" / "probe.csv")
     unread = [r["source"] for r in rows if _folder(r.get("source")) is not None
-              and (_folder(r["source"]) / "model.pt").is_file() and not (_folder(r["source"]) / "probe.json").is_file()
-              and "invisible" in r["source"]]
+              and (_folder(r["source"]) / "model.pt").is_file() and not (_probe_folder(r) / "probe.json").is_file()]
     assert not unread, unread[:5]
 
 

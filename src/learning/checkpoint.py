@@ -63,7 +63,7 @@ def resume(path, config, model, opt, sched, rng, history: dict) -> TrainingState
     except Exception as err:   # torch raises many kinds for a damaged file
         raise InputError(f"corrupt: {path} (a checkpoint that does not load: {type(err).__name__}); "
                          "delete it to start the run afresh") from None
-    if blob["identity"] != config.identity():
+    if type(config).from_dict(blob["identity"]).identity() != config.identity():   # a stored identity, read as a config is
         raise InputError(f"{path} is the checkpoint of another run (other settings); delete it or give another --out")
     model.load_state_dict(blob["model"])
     opt.load_state_dict(blob["opt"])
