@@ -114,6 +114,19 @@ def test_investigate_smoke(tmp_path):
     # the positive control is also tested on its own training windows; the other settings are not
     assert all(math.isfinite(r["train_windows_middle"]) == (r["setting"] == "privileged-bumps") for r in rows)
     assert {r["seed"] for r in read_csv(tmp_path / "inv" / "counts.csv")} == {0, 1}
+    # --read-again reads every run whose weights are kept afresh and trains nothing: a stored reading
+    # made wrong by hand is made again, and a seed never trained stays untrained
+    probe = tmp_path / "inv" / "runs" / "delta-target" / "invisible_wall-real-0" / "probe.json"
+    stored = json.loads(probe.read_text())
+    probe.write_text(json.dumps(dict(stored, cf_free=9.0)))
+    r = subprocess.run([sys.executable, "-m", "src", "investigate", "--out", str(tmp_path / "inv"), "--seeds", "3",
+                        "--settings", "delta-target", "--parts", "variants", "--conditions", "real", "--read-again",
+                        "--probe-steps", "1500", "--smoke", "--reuse", "", "--no-progress", "--jobs", "1"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    again = json.loads(probe.read_text())
+    assert again["cf_free"] == pytest.approx(stored["cf_free"]) and again["cf_free"] != 9.0
+    assert not (tmp_path / "inv" / "runs" / "delta-target" / "invisible_wall-real-1").exists()
 
 
 def test_merge_rows_replaces_by_key_and_keeps_the_rest(tmp_path):

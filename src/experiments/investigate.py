@@ -101,6 +101,7 @@ class InvestigateArgs:
     reuse: str = arg("results", "a sweep's results folder whose identical runs are reused (empty: none)")
     settings: list[str] = arg([], "only these settings (default: all of section 3 and 5)")
     probe_steps: int = arg(PROBE_STEPS, "length of the held-out probe trajectory")
+    read_again: bool = arg(False, "read every run of the plan whose weights are kept again with the current code (its stored reading ignored) and train nothing; a run without weights keeps its row")
     smoke: bool = arg(False, "a tiny budget (600-step trajectories, 1 epoch) to check the pipeline, not to measure")
     progress: bool = arg(True, "show a progress bar")
 
@@ -191,12 +192,18 @@ def plan(a: InvestigateArgs) -> tuple[list, list]:
         config = run_config(a, overrides, room, actions, seed, label)
         folder = run_folder(a, label, config)
         check_ours(folder)
+        candidates = ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]
+        if a.read_again:   # every run whose weights are kept, read afresh; nothing trained
+            found = find_run(config, candidates)
+            if found is not None:
+                todo.append((label, config, found, a.probe_steps, a.device, None, str(checkpoint_path(folder))))
+                names.append(f"{label}/{run_name(room, actions, seed)}")
+            continue
         stored = stored_probe(folder, config)
         if stored is not None and stored.get("probe_version") == PROBE_VERSION:
             if (folder / "config.json").is_file():
                 check_run(folder)   # a measured run's weights are read again by later parts and readers
             continue
-        candidates = ([Path(a.reuse) / "runs" / run_name(room, actions, seed)] if a.reuse else []) + [folder]
         found = find_run(config, candidates)
         old = stored if found is not None and stored is not None and stored.get("probe_version") in (2, 3) else None
         todo.append((label, config, found, a.probe_steps, a.device, old, str(checkpoint_path(folder))))
