@@ -51,6 +51,8 @@ sphinx:
     offline_assets: book/_ext
     repository_switch: book/_ext    # launch/repository buttons only when repository.url is set
     author_year_labels: book/_ext   # bibliography labels "Wolpert et al., 1995", as the citations
+    one_script_each: book/_ext      # each inline script once a page (sphinx-thebe's const THEBE_JS_URL came twice: a console error)
+    output_alt: book/_ext           # a figure's alt text from its output (src.figures.BookFigure.alt)
   # sphinx.config below is merged into what jupyter-book derives from this file (not put in
   # its place), so html_theme_options keeps the repository address and the launch buttons
   recursive_update: true
@@ -59,9 +61,15 @@ sphinx:
       use_repository_button: true   # shown only while repository.url is set
       use_issues_button: true       # idem
       use_edit_page_button: false
+      # pydata-sphinx-theme 0.17 puts a search field in the top header unless this is set
+      # (sphinx-book-theme's own default, [], is not seen): one search box, the sidebar's
+      navbar_persistent: []
     bibtex_reference_style: author_year   # citations in the text: Wolpert et al. (1995)
     bibtex_default_style: author_year     # the bibliography: alpha's formatting, author-year labels
     html_show_copyright: true
+    html_context:
+      default_mode: auto   # unset, the theme logs "Got invalid theme mode" (a console error) on a first visit
+    html_favicon: book/_static/favicon.svg   # else the browser asks for /favicon.ico: a 404 in the console
     html_static_path: [book/_static]   # book/_static/book.css: captions at body contrast, tables that scroll in their own box
     html_css_files: [book.css]
     # each chapter ends with its own bibliography (":filter: docname in docnames") and

@@ -32,6 +32,16 @@ def latent():
     return z, poses
 
 
+IDEAS = ("loop_figure", "setup_figure", "network_figure", "windows_idea_figure", "clouds_figure", "claim_figure",
+         "blur_free_figure", "wall_test_figure", "ablation_figure")
+"""The drawings of the book's ideas (src.figures.ideas), each drawn with no arguments."""
+
+
+@pytest.fixture(scope="module")
+def ideas():
+    return {name: getattr(F, name)() for name in IDEAS}
+
+
 def _is_white(fig):
     return tuple(fig.get_facecolor()) == (1.0, 1.0, 1.0, 1.0)
 
@@ -40,8 +50,9 @@ COLUMN_PX = 676  # the book's text column at 1280 px browser width: a wider PNG 
 
 
 def _png_width(fig) -> int:
-    """Width in px of the PNG the book shows (``_repr_png_``: 110 dpi, tight bounding box)."""
-    png = fig._repr_png_()
+    """Width in px of the figure the book shows (its PNG at 110 dpi, tight bounding box; its SVG
+    has the same size)."""
+    png = fig.png()
     return struct.unpack(">I", png[16:20])[0]
 
 
@@ -66,7 +77,7 @@ def test_rooms_from_above_have_axis_labels_and_a_dashed_invisible_wall():
     assert F.room_figure("simple", label_invisible=True).axes[0].get_legend() is None  # no invisible wall
 
 
-def test_default_sizes_fit_the_column(traj, latent):
+def test_default_sizes_fit_the_column(traj, latent, ideas):
     """Each figure, at its default size and as the chapters call it, is shown unshrunk."""
     rng = np.random.default_rng(0)
     history = {"train": [0.3, 0.2], "val": [0.35, 0.25], "reference": {"mean_image": 0.23, "copy_last": 0.14}}
@@ -78,7 +89,7 @@ def test_default_sizes_fit_the_column(traj, latent):
         "prediction": F.prediction_figure(rng.random((3, 3, 3, 256)), rng.random((3, 3, 256))),
         "latent": F.latent_figure(*latent, title="invisible_wall, real actions, seed 0"),
         "loss": F.loss_figure(history, title="shipped run: invisible_wall, real actions, seed 0, 40 epochs"),
-    }
+    } | ideas
     widths = {name: _png_width(fig) for name, fig in figures.items()}
     assert all(w <= COLUMN_PX for w in widths.values()), widths
     assert max(fig.get_figwidth() for fig in figures.values()) <= F.COLUMN_WIDTH
@@ -150,7 +161,7 @@ def test_loss_figure():
     assert ax.get_yscale() == "log"
     assert len(ax.lines) == 4  # two curves, two reference lines
     assert len(F.loss_figure({"train": [0.3], "val": [0.4]}).axes[0].lines) == 2
-    fig._repr_png_()  # draw it
+    fig.png()  # draw it
     assert not any(t.get_text() for t in ax.get_yminorticklabels())  # no minor labels on the log axis
     majors = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
     assert len(majors) >= 2 and all(re.fullmatch(r"[0-9.]+", t) for t in majors), majors  # plain numbers
@@ -173,11 +184,36 @@ def test_log_ticks_are_few_and_round(lo, hi, expected):
     assert FL._log_ticks(lo, hi) == pytest.approx(expected, rel=1e-12)
 
 
-def test_book_figures_show_as_white_png():
+def test_book_figures_show_as_white_svg_with_their_alt_text(monkeypatch):
+    """In a notebook a figure is an SVG (vector: sharp labels) sized as its PNG, with its alt
+    text in the output's metadata (book/_ext/output_alt.py puts it on the page's <img>)."""
+    from src.figures import canvas
+
     fig = F.rooms_figure(["simple"])
     assert isinstance(fig, F.BookFigure) and _is_white(fig)
-    png = fig._repr_png_()
+    png = fig.png()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    data, meta = fig._repr_mimebundle_()
+    assert set(data) == {"image/svg+xml", "text/plain"} and fig._repr_png_() is None  # no PNG beside the SVG
+    svg = data["image/svg+xml"]
+    width = float(re.search(r'<svg[^>]* width="([\d.]+)px"', svg).group(1))
+    assert abs(width - _png_width(fig)) <= 2  # as large on the page as the PNG would be
+    assert F.rooms_figure(["simple"]).svg() == F.rooms_figure(["simple"]).svg()  # the same figure, the same file
+    assert "<dc:date>" not in svg
+    assert meta["image/svg+xml"]["alt"] == fig.alt_text() and fig.alt_text().startswith("A figure: simple")
+    assert fig.describe("The simple room from above.").alt_text() == "The simple room from above."
+    assert fig._repr_mimebundle_()[1]["image/svg+xml"]["alt"] == "The simple room from above."
+    monkeypatch.setattr(canvas, "FORMAT", "png")
+    data, meta = fig._repr_mimebundle_()
+    assert set(data) == {"image/png", "text/plain"} and meta == {"image/png": {"alt": "The simple room from above."}}
+
+
+def test_big_scatters_are_pixels_inside_the_svg_and_its_text_stays_vector():
+    z = np.random.default_rng(0).normal(size=(3000, 3))
+    fig = F.latent_maps_figure({"a": z}, colour=np.linspace(0, 200, 3000))
+    svg = fig.svg()
+    assert "<image" in svg and svg.count("<use") < 1500 and 'id="text_' in svg
+    assert not fig.axes[0].collections[0].get_rasterized()  # put back afterwards
 
 
 # --- plotly ------------------------------------------------------------------------------------
@@ -358,7 +394,7 @@ def _text_px(fig) -> list[tuple[str, float]]:
             if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
 
 
-def test_every_figure_s_text_is_at_least_10_px(traj, latent):
+def test_every_figure_s_text_is_at_least_10_px(traj, latent, ideas):
     z, poses = latent
     rng = np.random.default_rng(0)
     history = {"train": [0.3, 0.2], "val": [0.35, 0.25], "reference": {"mean_image": 0.23, "copy_last": 0.14}}
@@ -376,7 +412,7 @@ def test_every_figure_s_text_is_at_least_10_px(traj, latent):
         "geodesic": F.geodesic_figure("wall", [((60, 40), (140, 40))]),
         "seeds": F.seed_figure({f"metric {k}": groups for k in range(4)}, lines={"metric 0": {"copy": 0.5}}),
         "claims": F.claim_figure({"a": groups, "b": groups}, {"simple": "flat", "wall": "bent"}),
-    }
+    } | ideas
     small = {name: [(text, round(px, 1)) for text, px in _text_px(fig) if px < MIN_TEXT_PX]
              for name, fig in figures.items()}
     assert not any(small.values()), {k: v for k, v in small.items() if v}
