@@ -53,6 +53,7 @@ sphinx:
     author_year_labels: book/_ext   # bibliography labels "Wolpert et al., 1995", as the citations
     one_script_each: book/_ext      # each inline script once a page (sphinx-thebe's const THEBE_JS_URL came twice: a console error)
     output_alt: book/_ext           # a figure's alt text from its output (src.figures.BookFigure.alt)
+    key_column: book/_ext           # marks a table's key column (class key-col-<i>) for the phone
   # sphinx.config below is merged into what jupyter-book derives from this file (not put in
   # its place), so html_theme_options keeps the repository address and the launch buttons
   recursive_update: true

@@ -417,6 +417,7 @@ def webdriver_chromium(browser):
                 # offline: every host but the local server is unresolvable
                 "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1"):
         options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})  # the console, for test_no_console_error
     driver = webdriver.Chrome(service=Service(executable_path=driver_path), options=options)
     driver.set_page_load_timeout(120)
     driver.set_script_timeout(60)
@@ -524,22 +525,34 @@ class _ArticleText(HTMLParser):
         self.tables: list[dict] = []
         self._open_tables: list[dict] = []
         self._in_caption = 0
+        self.images: list[dict] = []   # src and alt of every <img> in the article
+        self.code: list[str] = []      # the text of the code cells shown (their input)
+        self._in_code = 0
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
         if tag == "article":
             self.depth += 1
+        if self.depth and tag == "img":
+            self.images.append({"src": a.get("src") or "", "alt": a.get("alt")})
         if not self.depth or tag in VOID:
             return
         classes = set((a.get("class") or "").split())
         skipped = tag in self.SKIP_TAGS or bool(classes & SKIP_CLASSES) or (bool(self.stack) and self.stack[-1][1])
         self.stack.append((tag, skipped))
+        if "cell_input" in classes or self._in_code:
+            self._in_code += 1
         if tag == "table":
-            record = {"id": a.get("id", ""), "caption": "", "first_cell": ""}
+            record = {"id": a.get("id", ""), "caption": "", "first_cell": "",
+                      "in_figure": any(t == "figure" for t, _ in self.stack[:-1])}
             self.tables.append(record)
             self._open_tables.append(record)
         if tag == "caption" and self._open_tables:
             self._in_caption += 1
+
+    def handle_startendtag(self, tag, attrs):
+        if tag == "img":
+            self.handle_starttag(tag, attrs)
 
     def handle_endtag(self, tag):
         if not self.depth or tag in VOID:
@@ -549,6 +562,8 @@ class _ArticleText(HTMLParser):
             return
         while self.stack:
             top, _ = self.stack.pop()
+            if self._in_code:
+                self._in_code -= 1
             if top == "table" and self._open_tables:
                 self._open_tables.pop()
             if top == "caption" and self._in_caption:
@@ -559,6 +574,8 @@ class _ArticleText(HTMLParser):
     def handle_data(self, data):
         if not self.depth:
             return
+        if self._in_code:
+            self.code.append(data)
         if self._in_caption and self._open_tables:
             self._open_tables[-1]["caption"] += data
         elif self._open_tables and not self._open_tables[-1]["first_cell"]:
@@ -567,13 +584,38 @@ class _ArticleText(HTMLParser):
             self.text.append(data)
 
 
+IMAGE_FILE = re.compile(r"(^|/)[^\s/]+\.(png|svg|jpe?g|gif)$|_images/|^[\w./-]+/[\w./-]+$", re.IGNORECASE)
+"""An alt text that is a file's name or path (Sphinx writes the path when an image has no alt)."""
+
+
+def _words(text: str) -> str:
+    """Lowercase words only: a caption as it reads, whatever markup (code, math) it was written in."""
+    return " ".join(re.findall(r"[a-z0-9]+", text.lower()))
+
+
 def rendered_text_problems(html: str) -> list[str]:
-    """What a first-time reader should not meet on a page: a table without a caption, a number
-    written as minus zero, TeX's ``_{`` outside math."""
+    """What a first-time reader should not meet on a page: a table without a caption, a caption
+    read twice (in the table and in the code cell shown above it, or a table's caption inside a
+    figure's), an image whose alt text is missing or a file path, a number written as minus
+    zero, TeX's ``_{`` outside math."""
     parser = _ArticleText()
     parser.feed(html)
-    problems = [f"a table without a caption (it starts {t['first_cell']!r})" for t in parser.tables
-                if not re.sub(r"^\s*Table\s+[\d.]+\s*", "", " ".join(t["caption"].split()).rstrip("#")).strip()]
+    captions = [(t, re.sub(r"^\s*Table\s+[\d.]+\s*", "", " ".join(t["caption"].split()).rstrip("#")).strip())
+                for t in parser.tables]
+    problems = [f"a table without a caption (it starts {t['first_cell']!r})" for t, c in captions if not c]
+    code = _words(" ".join(parser.code))
+    for t, c in captions:
+        words = _words(c).split()[:8]
+        if len(words) >= 4 and " ".join(words) in code:
+            problems.append(f"table {t['id'] or c[:30]!r}: its caption is read twice, in the table and in the code "
+                            f"cell shown above it ({c[:50]!r}...): tag that cell remove-input")
+        if c and t["in_figure"]:
+            problems.append(f"table {t['id'] or c[:30]!r} sits in a figure with a caption of its own: two captions")
+    for img in parser.images:
+        alt = (img["alt"] or "").strip()
+        if not alt or IMAGE_FILE.search(alt) or alt == img["src"] or len(alt.split()) < 3:
+            problems.append(f"image {img['src']!r} has no alt text that says what it shows (alt {img['alt']!r}): "
+                            "set BookFigure.alt (fig.describe(...)), mystnb: image: alt, or :alt: on {figure}")
     text = " ".join(" ".join(parser.text).split())
     for m in MINUS_ZERO.finditer(text):
         problems.append(f"a number written as minus zero: ...{text[max(0, m.start() - 40):m.end() + 20]}...")
@@ -594,6 +636,24 @@ def test_rendered_text_problems_are_found():
     assert len(problems) == 4, problems
     assert sum(p.startswith("a table without a caption") for p in problems) == 2  # an empty caption too
     assert sum("minus zero" in p for p in problems) == 1 and sum("TeX" in p for p in problems) == 1
+
+
+def test_alt_text_and_captions_read_twice_are_found():
+    caption = ('<table id="tbl-a"><caption><span class="caption-number">Table 1 </span><span class="caption-text">'
+               'The three claims and our <code>verdicts</code>, seeds 0-4.</span></caption><tr><td>x</td></tr></table>')
+    good = (f'<article><img alt="The room from above with the agent." src="../_images/a1.svg"/>'
+            f'<div class="cell_input"><pre>print(1)</pre></div>{caption}</article>')
+    assert rendered_text_problems(good) == []
+    shown = ('<article><div class="cell_input docutils container"><div class="highlight"><pre>table(rows, '
+             'caption="The three claims and our `verdicts`, seeds 0-4.")</pre></div></div>' + caption + '</article>')
+    (problem,) = rendered_text_problems(shown)
+    assert "read twice" in problem and "tbl-a" in problem
+    in_figure = f'<article><figure>{caption}<figcaption>Fig. 1 Again.</figcaption></figure></article>'
+    assert "two captions" in rendered_text_problems(in_figure)[0]
+    bad = ('<article><img src="../_images/abc123.png" alt="../_images/abc123.png">'
+           '<img src="x.svg"><img src="y.svg" alt=""><img src="z.png" alt="counts.png"><img src="w.png" alt="fig"></article>')
+    problems = rendered_text_problems(bad)
+    assert len(problems) == 5 and all("no alt text" in p for p in problems), problems
 
 
 @pytest.mark.slow
@@ -734,3 +794,216 @@ return Array.from(document.querySelectorAll('article table td')).filter(td => td
     assert len(cells) > 20, cells
     broken = [c for c in cells if c["lines"] > 1]
     assert not broken, f"{len(broken)} interval cells wrap at {PHONE} px, e.g. {broken[:3]}"
+
+
+# ---------------------------------------------------------------------------------------------
+# A phone is a first-class reader (issue 26). At 390 px: a table's key column (the one its
+# caption points to: src.figures.display.table(key=...), book/_ext/key_column.py) lies on the
+# screen, a table with no key fits the screen, and every static figure's text shows at 9 px or
+# more. At 1280 and 390 px: no console error, one search box. Every image has alt text that says
+# what it shows (the built HTML).
+
+MIN_PHONE_TEXT_PX = 9
+ASSUMED_PNG_TEXT_PT = 7.0
+"""A PNG that does not say its smallest font (src.figures.canvas.TEXT_KEY) is taken to have the
+book's smallest allowed at 1280 px (STYLE.md: 7 pt at 110 dpi): a bound in its favour."""
+
+_PHONE_JS = r"""
+const root = document.querySelector('article') || document.body;
+for (const d of root.querySelectorAll('details')) d.open = true;  // a folded table is read when opened
+for (const e of root.querySelectorAll('*')) if (e.scrollLeft) e.scrollLeft = 0;  // every box at its start
+const width = document.documentElement.clientWidth;
+const tables = [];
+for (const t of root.querySelectorAll('table')) {
+  const r = t.getBoundingClientRect();
+  if (r.width === 0) continue;
+  const cap = t.querySelector('caption');
+  const key = [...t.classList].find(c => /^key-col-\d+$/.test(c)) || null;
+  const head = t.querySelector('thead .key-column') || t.querySelector('.key-column');
+  const h = head ? head.getBoundingClientRect() : null;
+  tables.push({id: t.id, caption: cap ? cap.textContent.replace(/\s+/g, ' ').trim().slice(0, 70) : '', key: key,
+               keyText: head ? head.textContent.trim() : null, keyLeft: h ? h.left : null, keyRight: h ? h.right : null,
+               left: r.left, right: r.right});
+}
+const images = [];
+for (const img of root.querySelectorAll('img')) {
+  const r = img.getBoundingClientRect();
+  if (r.width === 0 || img.closest('.plotly-graph-div')) continue;
+  images.push({src: img.getAttribute('src'), url: img.src, alt: img.getAttribute('alt') || '', width: r.width,
+               natural: img.naturalWidth});
+}
+return {width: width, tables: tables, images: images};
+"""
+
+_SVG_TEXT = re.compile(r"scale\(([\d.]+) -\1\)")  # matplotlib's text glyphs: scale(size/100, -size/100)
+_VIEWBOX = re.compile(r'viewBox="[-\d.]+ [-\d.]+ ([\d.]+) [\d.]+"')
+
+
+def image_text_px(data: bytes, shown_width: float) -> tuple[float | None, str]:
+    """The smallest text of an image file (SVG or PNG) in CSS px when shown ``shown_width`` px
+    wide, and how it was found. SVG (matplotlib's, text as glyph paths): each text's size is
+    100 x the scale of its glyph group, in the units of the viewBox. PNG: the smallest font
+    size its text chunk ``Smallest text (pt)`` states (:func:`src.figures.canvas.save_png`) at
+    its dpi, else :data:`ASSUMED_PNG_TEXT_PT`. (None, why) when it cannot be told."""
+    if data[:8] == b"\x89PNG\r\n\x1a\n":
+        import io
+
+        from PIL import Image
+
+        from src.figures.canvas import TEXT_KEY
+
+        with Image.open(io.BytesIO(data)) as im:
+            dpi = float((im.info.get("dpi") or (110, 110))[0]) or 110.0
+            stated = im.text.get(TEXT_KEY) if hasattr(im, "text") else None
+            pt, how = (float(stated), "stated") if stated else (ASSUMED_PNG_TEXT_PT, "assumed")
+            return pt * dpi / 72 * shown_width / im.width, f"PNG, {how} {pt:g} pt at {dpi:.0f} dpi"
+    text = data.decode("utf-8", "replace")
+    box = _VIEWBOX.search(text)
+    sizes = [100 * float(s) for s in _SVG_TEXT.findall(text)]
+    if not box or not sizes:
+        return (None, "SVG without a viewBox") if not box else (float("inf"), "SVG without text")
+    return min(sizes) * shown_width / float(box.group(1)), f"SVG, smallest text {min(sizes):g} units"
+
+
+def phone_problems(result: dict, read) -> list[str]:
+    """What a phone reader meets on a page, from ``_PHONE_JS``'s ``result``; ``read(url)`` gives
+    an image's bytes."""
+    width, problems = result["width"], []
+    for t in result["tables"]:
+        name = t["id"] or repr(t["caption"][:40])
+        if t["key"]:
+            if t["keyLeft"] is None:
+                problems.append(f"table {name} declares {t['key']} but no cell is marked key-column "
+                                "(book/_ext/key_column.py not loaded?)")
+            elif t["keyLeft"] < -1 or t["keyRight"] > width + 1:
+                problems.append(f"table {name}: its key column {t['keyText']!r} lies at {t['keyLeft']:.0f}.."
+                                f"{t['keyRight']:.0f} px, off the {width} px screen: put it first (key=)")
+        elif t["right"] > width + 1 or t["left"] < -1:
+            problems.append(f"table {name} has no key column and is wider than the {width} px screen "
+                            f"({t['left']:.0f}..{t['right']:.0f} px): declare the column its caption points "
+                            "to (table(..., key=...)) or make it fit")
+    for img in result["images"]:
+        px, how = image_text_px(read(img["url"]), img["width"])
+        if px is None or px < MIN_PHONE_TEXT_PX:
+            problems.append(f"figure {img['src']} shown {img['width']:.0f} px wide: its smallest text is "
+                            f"{'unknown' if px is None else f'{px:.1f} px'} ({how}), under {MIN_PHONE_TEXT_PX} px")
+    return problems
+
+
+def _reader(server: str, root: Path):
+    def read(url: str) -> bytes:
+        path = url.split("?")[0].split("#")[0]
+        if path.startswith(server):
+            path = path[len(server):]
+        return (root / path.lstrip("/")).read_bytes()
+    return read
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", PAGES)
+def test_a_phone_reads_key_columns_and_figures(page, webdriver_chromium, server, built_book):
+    """At 390 px (a phone): every table's key column lies on the screen and a table with no key
+    fits it; every static figure's smallest text shows at 9 px or more (SVG: measured in the
+    file, scaled to the width it is shown at)."""
+    driver = webdriver_chromium
+    _viewport(driver, PHONE, 900, mobile=True)
+    try:
+        driver.get(f"{server}/{page}.html")
+        driver.execute_async_script(_SETTLE_JS)
+        result = driver.execute_script(_PHONE_JS)
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+    problems = phone_problems(result, _reader(server, built_book))
+    assert not problems, f"{page} at {PHONE} px: " + "; ".join(problems[:8]) + (
+        f" (and {len(problems) - 8} more)" if len(problems) > 8 else "")
+
+
+def test_the_phone_check_fails_on_a_wrong_page(webdriver_chromium, tmp_path):
+    """The check itself can fail: a wide table whose key column comes last, a wide table with no
+    key, and a figure with 7-pt text in a 5.9-in SVG (shown at about 5 px on a phone)."""
+    import struct
+
+    import src.figures as F
+
+    fig = F.room_figure("wall", size=5.9)
+    fig.axes[0].tick_params(labelsize=7)
+    (tmp_path / "small.svg").write_text(fig.svg(), encoding="utf-8")
+    big = F.loop_figure()
+    (tmp_path / "big.svg").write_text(big.svg(), encoding="utf-8")
+    cells = "".join(f"<td>column&nbsp;{i}&nbsp;with&nbsp;words</td>" for i in range(8))
+    heads = "".join(f"<th>head&nbsp;{i}</th>" for i in range(7)) + '<th class="key-column">invisible_wall</th>'
+    wide = f"<thead><tr>{heads}</tr></thead>"
+    html = ("<!DOCTYPE html><html><head><meta name='viewport' content='width=device-width'></head><body><article>"
+            f"<div style='overflow-x:auto'><table id='tbl-last' class='key-col-7'>{wide}<tr>{cells}</tr></table></div>"
+            f"<div style='overflow-x:auto'><table id='tbl-nokey'><tr>{cells}</tr></table></div>"
+            "<table id='tbl-small'><tr><td>fits</td></tr></table>"
+            "<img src='small.svg' alt='a room' style='max-width:100%'><img src='big.svg' alt='the loop' "
+            "style='max-width:100%'></article></body></html>")
+    (tmp_path / "wrong.html").write_text(html, encoding="utf-8")
+    handler = functools.partial(_QuietHandler, directory=str(tmp_path))
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    url = f"http://127.0.0.1:{httpd.server_address[1]}"
+    driver = webdriver_chromium
+    _viewport(driver, PHONE, 900, mobile=True)
+    try:
+        driver.get(f"{url}/wrong.html")
+        result = driver.execute_script(_PHONE_JS)
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+        httpd.shutdown()
+        httpd.server_close()
+    problems = phone_problems(result, _reader(url, tmp_path))
+    assert len(problems) == 3, problems
+    assert "tbl-last: its key column 'invisible_wall'" in problems[0]
+    assert "tbl-nokey has no key column" in problems[1]
+    assert "small.svg" in problems[2] and "big.svg" not in " ".join(problems)
+    assert struct.unpack(">I", big.png()[16:20])[0] < 440
+
+
+def test_image_text_is_measured_in_the_file():
+    import src.figures as F
+    from src.figures.canvas import save_png
+
+    fig = F.loop_figure()
+    svg = fig.svg().encode()
+    width = float(re.search(rb'width="([\d.]+)px"', svg).group(1))
+    px, how = image_text_px(svg, width)
+    assert px == pytest.approx(8 * 110 / 72, rel=0.01) and how.startswith("SVG")  # 8 pt at 110 px an inch
+    assert image_text_px(svg, width / 2)[0] == pytest.approx(px / 2, rel=0.01)  # shown at half size: half as tall
+    path = save_png(fig, Path(tempfile.mkdtemp()) / "f.png")
+    png = path.read_bytes()
+    natural = struct_width(png)
+    assert image_text_px(png, natural)[0] == pytest.approx(8 * 110 / 72, rel=0.02)
+    plain = Path(tempfile.mkdtemp()) / "g.png"
+    fig.savefig(plain, dpi=110)  # written without the text chunk: assumed 7 pt
+    assert image_text_px(plain.read_bytes(), 342)[1].startswith("PNG, assumed 7 pt")
+
+
+def struct_width(png: bytes) -> int:
+    import struct
+
+    return struct.unpack(">I", png[16:20])[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("width", [WIDTH, PHONE], ids=["1280px", "390px"])
+@pytest.mark.parametrize("page", PAGES)
+def test_no_console_error_and_one_search_box(page, width, webdriver_chromium, server):
+    """The page logs no error in the browser's console (a script that fails, a file not found:
+    the book once declared ``const THEBE_JS_URL`` twice, see book/_ext/one_script_each.py), and
+    shows one search box (pydata-sphinx-theme once added a second, empty one in the header)."""
+    driver = webdriver_chromium
+    _viewport(driver, width, 900, mobile=width < 600)
+    try:
+        driver.get_log("browser")  # empties the log
+        driver.get(f"{server}/{page}.html")
+        driver.execute_async_script(_SETTLE_JS)
+        searches = driver.execute_script(
+            "return [...document.querySelectorAll('.search-button-field, .search-button, input[type=search]')]"
+            ".filter(e => e.checkVisibility()).map(e => e.className)")
+        errors = [e["message"][:200] for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+    finally:
+        driver.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+    assert not errors, f"{page} at {width} px logs {len(errors)} console error(s): {errors[:3]}"
+    assert len(searches) == 1, f"{page} at {width} px shows {len(searches)} search boxes: {searches}"

@@ -512,3 +512,23 @@ def test_layer_shapes_records_every_layer_and_removes_its_hooks():
     assert shapes[-1]["output shape"] == "(2, 3, 256)" and "ELU" not in {s["type"] for s in shapes}
     assert all(not m._forward_hooks for m in model.modules())
 
+
+
+def test_a_table_puts_its_key_column_first_and_marks_it_for_the_phone():
+    rows = [{"measure": "ratio", "simple": "1.16", "wall": "0.9", "invisible_wall": "1.17"},
+            {"measure": "free", "simple": "0.60", "wall": "0.5", "invisible_wall": "0.61"}]
+    t = D.table(rows, index="measure", key="invisible_wall", name="tbl-k", caption="Look at invisible_wall.")
+    md = t._repr_markdown_().splitlines()
+    assert md[:3] == [":::{table} Look at invisible_wall.", ":name: tbl-k", ":class: key-col-1"]
+    assert md[4] == "| measure | invisible_wall | simple | wall |"  # first after the row labels
+    assert list(t.frame.columns) == ["invisible_wall", "simple", "wall"] and t.key_index() == 1  # nbval's text too
+    titled = D.table(rows, {"measure": "what", "simple": "S", "invisible_wall": "IW"}, index="measure", key="invisible_wall",
+                     name="tbl-k", caption="c")
+    assert list(titled.frame.columns) == ["IW", "S"] and ":class: key-col-1" in titled._repr_markdown_()
+    labels = D.table(rows, index="measure", key="measure", name="tbl-k", caption="c")  # the row labels are the key
+    assert labels.key_index() == 0 and list(labels.frame.columns) == ["simple", "wall", "invisible_wall"]
+    flat = D.table(rows, key="wall", name="tbl-k", caption="c")  # no row labels: the key is the first column
+    assert flat.key_index() == 0 and ":class: key-col-0" in flat._repr_markdown_()
+    assert ":class:" not in D.table(rows, name="tbl-k", caption="c")._repr_markdown_()  # no key: no class
+    with pytest.raises(ValueError, match="key 'nowhere'"):
+        D.table(rows, key="nowhere", name="tbl-k", caption="c")

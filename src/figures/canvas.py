@@ -138,13 +138,32 @@ def new_figure(figsize, layout="constrained", alt: str | None = None) -> BookFig
     return fig
 
 
+TEXT_KEY = "Smallest text (pt)"
+"""The PNG text chunk in which :func:`save_png` writes the figure's smallest font size, so that
+the browser test can tell how large a PNG's text shows on a phone."""
+
+
+def smallest_text_pt(fig: Figure) -> float | None:
+    """The smallest font size (pt) of the visible text of ``fig`` (drawn first, so that ticks
+    exist), or None when it has no text."""
+    from matplotlib.text import Text
+
+    FigureCanvasAgg(fig).draw()
+    sizes = [t.get_fontsize() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()
+             and (t.axes is None or t.axes.get_visible())]
+    return min(sizes) if sizes else None
+
+
 def save_png(fig: Figure, path, dpi: int = DPI):
-    """Write ``fig`` as a PNG at ``path``, atomically (white background, the whole canvas)."""
+    """Write ``fig`` as a PNG at ``path``, atomically (white background, the whole canvas), with
+    its smallest font size in the text chunk :data:`TEXT_KEY`."""
     FigureCanvasAgg(fig)
+    small = smallest_text_pt(fig)
+    metadata = {} if small is None else {TEXT_KEY: f"{small:.2f}"}
     with atomic_path(path, ".png") as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png", facecolor="white")
+        fig.savefig(tmp, dpi=dpi, format="png", facecolor="white", metadata=metadata)
     return path
 
 
-__all__ = ["BookFigure", "new_figure", "save_png", "phone_px", "DPI", "COLUMN_WIDTH", "PHONE_PX", "DESKTOP_PX",
+__all__ = ["BookFigure", "new_figure", "save_png", "smallest_text_pt", "phone_px", "TEXT_KEY", "DPI", "COLUMN_WIDTH", "PHONE_PX", "DESKTOP_PX",
            "MIN_PHONE_PX", "MIN_DESKTOP_PX", "FIGURE_WIDTH", "FORMAT"]

@@ -11,6 +11,21 @@ as pandas prints it. :class:`Box` is a MyST admonition whose text a cell compute
 Numbers go in as text made by :func:`cell` (``mean ± h`` over seeds, the rule the notation
 page states once) and :func:`number`; neither ever writes "-0.00". A Table also turns any
 "-0.00" left in a cell into "0.00", and ``o_{n-1}``-style symbols into math.
+
+**A phone reads the key column.** A table wider than a phone (390 px) scrolls sideways in its
+own box, so the column its caption points to must come first: ``key=`` names it (a column
+title, a row key of :func:`table`, or the name of the row labels). The Table puts that column
+first after the row labels and gives the ``{table}`` directive the class ``key-col-<i>``
+(``i``: the column's 0-based place among the header cells, row labels included);
+``book/_ext/key_column.py`` marks that column's cells with the class ``key-column`` (styled in
+``book/_static/book.css``), and the browser test fails when, at 390 px, a key column starts
+off-screen, or when a table with no key is wider than the phone's screen. A table written in
+Markdown declares its key the same way: ``:class: key-col-1`` under ``:::{table}``.
+
+**One caption.** The caption is the ``{table}`` directive's, shown once above the table with
+its number. The cell that builds a table or a box shows nothing else: tag it ``remove-input``,
+and give the table no ``mystnb: figure: caption`` of its own (the browser test fails on a
+caption that is read twice on a page).
 """
 from __future__ import annotations
 
@@ -73,17 +88,38 @@ def _text(value, digits: int) -> str:
     return _NEGATIVE_ZERO.sub("", str(value))
 
 
+KEY_CLASS = "key-col-{}"
+"""The ``{table}`` directive's class that names its key column (0-based, row labels included)."""
+
+
 class Table:
     """A numbered table with a caption: ``frame`` (a DataFrame of text), ``caption`` (MyST
     Markdown: what the table shows and what to look at), ``name`` (its label, ``tbl-...``).
-    ``fold`` is the title of a dropdown that holds the table folded (None: shown)."""
+    ``fold`` is the title of a dropdown that holds the table folded (None: shown). ``key``: the
+    column the caption points to (a column of ``frame``, or the name of its row labels), put
+    first after the row labels and marked for the phone (the module's docstring)."""
 
-    def __init__(self, frame, caption: str, name: str, fold: str | None = None):
+    def __init__(self, frame, caption: str, name: str, fold: str | None = None, key: str | None = None):
         if not caption or not caption.strip():
             raise ValueError("a table needs a caption that says what to look at")
         if not re.fullmatch(r"tbl-[a-z0-9-]+", name or ""):
             raise ValueError(f"a table's name is 'tbl-' and lowercase words joined by '-', not {name!r}")
+        if key is not None and key not in list(frame.columns) and key not in [n for n in frame.index.names if n]:
+            raise ValueError(f"key {key!r} is neither a column ({', '.join(map(str, frame.columns))}) "
+                             f"nor the row labels' name of the table")
+        if key in list(frame.columns):
+            frame = frame[[key] + [c for c in frame.columns if c != key]]
         self.frame, self.caption, self.name, self.fold = frame, " ".join(caption.split()), name, fold
+        self.key = key
+
+    def key_index(self) -> int | None:
+        """The key column's 0-based place among the header cells (row labels included), or None."""
+        if self.key is None:
+            return None
+        header, _ = self._columns()
+        levels = len(header) - len(self.frame.columns)
+        names = list(self.frame.index.names)
+        return names.index(self.key) if self.key in names and self.key not in self.frame.columns else levels
 
     def _columns(self) -> tuple[list[str], list[list[str]]]:
         """Header and rows as text, the index levels first (a repeated outer level left blank)."""
@@ -113,7 +149,10 @@ class Table:
 
         right = [all(_NUMERIC.match(r[i]) or r[i] in ("", "n/a") for r in rows) and any(r[i] for r in rows)
                  for i in range(len(header))]
-        lines = [":::{table} " + md(self.caption), f":name: {self.name}", "",
+        lines = [":::{table} " + md(self.caption), f":name: {self.name}"]
+        if self.key is not None:
+            lines.append(":class: " + KEY_CLASS.format(self.key_index()))
+        lines += ["",
                  "| " + " | ".join(md(h) for h in header) + " |",
                  "| " + " | ".join("---:" if r else ":---" for r in right) + " |"]
         lines += ["| " + " | ".join(md(c) for c in row) + " |" for row in rows]
@@ -126,30 +165,40 @@ class Table:
         return self.frame.to_string()
 
 
-def captioned(frame, caption: str, name: str, digits: int = 3, fold: str | None = None) -> Table:
+def captioned(frame, caption: str, name: str, digits: int = 3, fold: str | None = None,
+              key: str | None = None) -> Table:
     """A :class:`Table` of a DataFrame: every cell written as text (floats with ``digits``
-    decimals, booleans as yes/no, NaN as 'n/a'), its index and column names kept."""
+    decimals, booleans as yes/no, NaN as 'n/a'), its index and column names kept; ``key``: see
+    :class:`Table`."""
     text = frame.copy()
     for column in text.columns:
         text[column] = [_text(v, digits) for v in frame[column]]
-    return Table(text, caption, name, fold)
+    return Table(text, caption, name, fold, key)
 
 
 def table(rows: list[dict], columns: dict[str, str] | None = None, index=None, *, caption: str,
-          name: str, corner: str | None = None, digits: int = 3, fold: str | None = None) -> Table:
+          name: str, corner: str | None = None, digits: int = 3, fold: str | None = None,
+          key: str | None = None) -> Table:
     """A :class:`Table` of ``rows`` (dicts): ``columns`` maps row keys to column titles, in
     order (default: every key of the first row); ``index`` is the key (or list of keys) whose
-    values label the rows; ``corner`` the title of the label column when the index has none."""
+    values label the rows; ``corner`` the title of the label column when the index has none;
+    ``key`` the column the caption points to (a row key or its column title; first after the
+    row labels, marked for the phone: see :class:`Table`)."""
     import pandas as pd
 
     columns = columns or {k: k for k in rows[0]}
-    frame = pd.DataFrame([{title: r.get(key, "") for key, title in columns.items()} for r in rows])
+    frame = pd.DataFrame([{title: r.get(k, "") for k, title in columns.items()} for r in rows])
+    keys = []
     if index is not None:
         keys = [index] if isinstance(index, str) else list(index)
         frame = frame.set_index([columns.get(k, k) for k in keys])
     if corner is not None:
         frame = frame.rename_axis(index=corner if index is None or isinstance(index, str) else None)
-    return captioned(frame, caption, name, digits, fold)
+    if key in keys:  # the row labels are the key
+        key = frame.index.names[keys.index(key)]
+    elif key is not None:
+        key = columns.get(key, key)
+    return captioned(frame, caption, name, digits, fold, key)
 
 
 class Box:
@@ -192,4 +241,4 @@ def layer_shapes(model, *inputs) -> list[dict]:
     return shapes
 
 
-__all__ = ["WIDTH", "number", "signed", "cell", "Table", "captioned", "table", "Box", "layer_shapes"]
+__all__ = ["WIDTH", "number", "signed", "cell", "Table", "captioned", "table", "Box", "layer_shapes", "KEY_CLASS"]
