@@ -344,9 +344,9 @@ def test_sphinx_extension_copies_plotly_js(tmp_path, monkeypatch):
 def test_seed_figure():
     rng = np.random.default_rng(0)
     groups = {room: list(rng.random(5)) for room in src.ROOM_NAMES}
-    fig = F.seed_figure({f"metric {k}": groups for k in range(4)})  # 2 rows of 3, the last two hidden
+    fig = F.seed_figure({f"metric {k}": groups for k in range(5)})  # 3 rows of 2 (a phone), the last one hidden
     shown = [ax for ax in fig.axes if ax.get_visible()]
-    assert len(fig.axes) == 6 and len(shown) == 4
+    assert len(fig.axes) == 6 and len(shown) == 5
     ax = shown[0]
     assert ax.get_title() == "metric 0" and len(ax.lines) >= 3  # dots of each group, the means
     assert [t.get_text() for t in ax.get_xticklabels()] == ["simple", "wall", "invisible_\nwall"]
@@ -382,46 +382,93 @@ def test_metrics_chapter_figures_fit_the_column_and_draw_what_their_captions_say
 MIN_TEXT_PX = 10
 
 
-def _text_px(fig) -> list[tuple[str, float]]:
+def _text_px(fig, column: float = COLUMN_PX) -> list[tuple[str, float]]:
     """Every visible piece of text of a matplotlib figure and its height in CSS px as the book
-    shows it: font size (pt) at :data:`~src.figures.canvas.DPI`, shrunk with the PNG when the
-    PNG is wider than the column."""
+    shows it in a text column ``column`` px wide (1280 px: 676; a phone: 342): font size (pt) at
+    :data:`~src.figures.canvas.DPI`, shrunk with the figure when it is wider than the column."""
     from matplotlib.text import Text
     from src.figures.canvas import DPI
 
-    scale = min(1.0, COLUMN_PX / _png_width(fig))  # also draws the figure, so ticks exist
+    scale = min(1.0, column / _png_width(fig))  # also draws the figure, so ticks exist
     return [(t.get_text(), t.get_fontsize() * DPI / 72 * scale) for t in fig.findobj(Text)
             if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
 
 
-def test_every_figure_s_text_is_at_least_10_px(traj, latent, ideas):
-    z, poses = latent
+@pytest.fixture(scope="module")
+def book_figures(traj, ideas):
+    """Every matplotlib figure of src.figures as the chapters call it (made-up data)."""
+    return all_figures(traj, ideas)
+
+
+def all_figures(traj, ideas) -> dict:
+    """Every matplotlib figure of src.figures as the chapters call it (made-up data)."""
     rng = np.random.default_rng(0)
+    z = rng.normal(size=(500, 3))
+    poses = np.column_stack([rng.uniform(0, 200, 500), rng.uniform(0, 200, 500), rng.uniform(-np.pi, np.pi, 500)])
     history = {"train": [0.3, 0.2], "val": [0.35, 0.25], "reference": {"mean_image": 0.23, "copy_last": 0.14}}
     groups = {room: list(rng.random(5)) for room in src.ROOM_NAMES}
-    figures = {
+    i, j = np.arange(0, 100), np.arange(100, 200)
+    return {
         "room": F.room_figure("wall", pose=(60, 50, 0.8)), "rooms": F.rooms_figure(src.ROOM_NAMES),
         "strip": F.strip_figure(traj.observations[:3], labels=["a", "b", "c"]),
+        "strip, long": F.strip_figure(traj.observations[:100]),
         "coverage": F.coverage_figure([traj] * 3, bins=10, titles=["invisible_wall, seed 0"] * 3,
                                       label_invisible=True),
+        "coverage, one": F.coverage_figure(traj, label_invisible=True),
         "action": F.action_figure(traj), "windows": F.windows_figure(10_000, 15),
         "prediction": F.prediction_figure(rng.random((3, 3, 3, 256)), rng.random((3, 3, 256))),
         "latent": F.latent_figure(z, poses, title="invisible_wall, real actions, seed 0"),
         "loss": F.loss_figure(history, title="live run"),
-        "latent maps": F.latent_maps_figure({"a": z, "b": 2 * z}, colour=poses[:, 0]),
+        "latent maps": F.latent_maps_figure({"a": z, "b": 2 * z, "c": z, "d": z}, colour=poses[:, 0]),
         "geodesic": F.geodesic_figure("wall", [((60, 40), (140, 40))]),
+        "wall pairs": F.wall_pairs_figure("invisible_wall", poses[:, :2], i, j,
+                                          {"across": i % 2 == 0, "same side": i % 2 == 1}, n=5),
         "seeds": F.seed_figure({f"metric {k}": groups for k in range(4)}, lines={"metric 0": {"copy": 0.5}}),
+        "seeds, 2 columns": F.seed_figure({"a": groups, "b": groups}, columns=2, zero=True, ylabel="MSE"),
         "claims": F.claim_figure({"a": groups, "b": groups}, {"simple": "flat", "wall": "bent"}),
     } | ideas
+
+
+def test_every_figure_s_text_is_at_least_10_px(book_figures):
     small = {name: [(text, round(px, 1)) for text, px in _text_px(fig) if px < MIN_TEXT_PX]
-             for name, fig in figures.items()}
+             for name, fig in book_figures.items()}
     assert not any(small.values()), {k: v for k, v in small.items() if v}
+
+
+MIN_PHONE_PX = 9
+PHONE_PX = 342  # the text column of a phone 390 px wide: a wider figure is shown shrunk to it
+
+
+def test_every_figure_s_text_is_at_least_9_px_on_a_phone(book_figures):
+    """Issue 26: a phone is a first-class reader. Each figure's smallest text, at the width a
+    phone shows it (shrunk to 342 px when wider), is at least 9 px."""
+    small = {name: sorted({(text[:30], round(px, 1)) for text, px in _text_px(fig, PHONE_PX) if px < MIN_PHONE_PX},
+                          key=lambda t: t[1])[:4]
+             for name, fig in book_figures.items()}
+    assert not any(small.values()), {k: v for k, v in small.items() if v}
+
+
+def test_the_warp_figure_reads_on_a_phone():
+    import torch
+    from src import ModelConfig, PredictiveModel
+    from src.figures.warp import warp_figure
+    from src.learning.config import TrainConfig
+
+    torch.manual_seed(0)
+    model = PredictiveModel(ModelConfig(state_dim=8, decoder="warp"))
+    fig = warp_figure(model, src.collect("invisible_wall", 1500, 0), TrainConfig(state_dim=8))
+    assert min(px for _, px in _text_px(fig, PHONE_PX)) >= MIN_PHONE_PX
+    assert min(px for _, px in _text_px(fig)) >= MIN_TEXT_PX
 
 
 def test_text_size_check_catches_small_text():
     fig = F.rooms_figure(src.ROOM_NAMES)
     fig.axes[0].tick_params(labelsize=5)
     assert min(px for _, px in _text_px(fig)) < MIN_TEXT_PX
+    fig = F.loop_figure()  # fine on a phone at 3.8 in; the same 8.5-pt text at 5.9 in is not
+    assert min(px for _, px in _text_px(fig, PHONE_PX)) >= MIN_PHONE_PX
+    fig.set_size_inches(5.9, 3.5)
+    assert min(px for _, px in _text_px(fig, PHONE_PX)) < MIN_PHONE_PX
 
 
 def test_claim_figure_says_what_the_paper_claims():
@@ -431,7 +478,8 @@ def test_claim_figure_says_what_the_paper_claims():
     assert [ax.get_title() for ax in fig.axes] == ["how flat", "wall index"]
     assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == [
         "simple\npaper: flat", "wall\npaper: bent", "invisible_wall\npaper: bent"]
-    assert fig.get_figheight() <= 2.0 and _png_width(fig) <= COLUMN_PX
+    assert fig.get_figheight() <= 3.5 and _png_width(fig) <= COLUMN_PX  # two short panels, one above the other
+    assert fig.axes[0].get_position().y0 > fig.axes[1].get_position().y1
 
 
 def test_latent_plotly_ticks_are_few_and_readable(latent):

@@ -39,8 +39,8 @@ MIN_PHONE_PX = 9
 """Smallest text (CSS px) a figure may show on a phone (:data:`PHONE_PX`)."""
 MIN_DESKTOP_PX = 10
 """Smallest text (CSS px) a figure may show at 1280 px (:data:`DESKTOP_PX`)."""
-FIGURE_WIDTH = 3.8
-"""The phone-first default width (inches): 8-pt text shows at about 9.9 px on a phone."""
+FIGURE_WIDTH = 3.9
+"""The phone-first default width (inches): 8-pt text shows at about 9.6 px on a phone (and 12 px at 1280 px)."""
 PAD = 0.03
 """Inches of white around a saved figure (``pad_inches``): little, since every inch of width
 shrinks the text on a phone."""

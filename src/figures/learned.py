@@ -9,12 +9,12 @@ from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, MaxNLocat
 
 from ..world.rooms import WALL_X
 from ..world.topdown import draw_room
-from .canvas import COLUMN_WIDTH, new_figure
+from .canvas import FIGURE_WIDTH, new_figure
 from .world import draw_strip
 
 # --- later chapters: predictions, learned states, losses ---------------------------------------
 
-def prediction_figure(recent, pred, titles=None, width: float = COLUMN_WIDTH):
+def prediction_figure(recent, pred, titles=None, width: float = FIGURE_WIDTH):
     """The paper's Fig. 3 (chapter "The predictive model and training"): for each of K examples, the last three observations
     of a window and the prediction of the last one, as rows o_{n-2}, o_{n-1}, o_n, ô_n.
 
@@ -37,17 +37,22 @@ def prediction_figure(recent, pred, titles=None, width: float = COLUMN_WIDTH):
             draw_strip(ax, img, lab)
         mse = float(np.mean((pred[k] - recent[k, 2]) ** 2))
         name = f"example {k + 1}" if titles is None else titles[k]
-        axes[0].set_title(f"{name} (MSE {mse:.4f})", fontsize=10)
+        axes[0].set_title(f"{name} (MSE {mse:.4f})", fontsize=9.5)
     return fig
+
+
+LATENT_PANEL = 1.95
+"""Inches per panel of :func:`latent_figure`: two panels a row, 3.9 in wide, whose 9-pt text shows
+at about 10 px on a phone."""
 
 
 def latent_figure(z, poses, title: str = "", max_points: int = 4000, seed: int = 0, size: float | None = None):
     """The paper's Fig. 4 (chapters "What the agent learned", "Ablations"): the learned states ``z``
-    (N, 3) as a 3-D point cloud in three panels side by side, coloured by the agent's true x, y
-    and heading theta (cyclic colormap 'twilight') from ``poses`` (N, 3), each with a horizontal
-    colour bar. At most ``max_points`` points, drawn at random with ``seed``. ``size``: inches
-    per panel, by default a third of the text column (three ticks per axis and 7-8 pt text, so
-    that it reads at full size). Returns a figure with 3 3-D axes and 3 colour bars.
+    (N, 3) as a 3-D point cloud in three panels, two a row (x and y above, theta below), coloured
+    by the agent's true x, y and heading theta (cyclic colormap 'twilight') from ``poses`` (N, 3),
+    each with a horizontal colour bar. At most ``max_points`` points, drawn at random with
+    ``seed``. ``size``: inches per panel, by default :data:`LATENT_PANEL` (two ticks per axis and
+    9-pt text, so that it reads on a phone too). Returns a figure with 3 3-D axes and 3 colour bars.
     """
     z = np.asarray(z, dtype=np.float64)
     poses = np.asarray(poses, dtype=np.float64)
@@ -56,36 +61,40 @@ def latent_figure(z, poses, title: str = "", max_points: int = 4000, seed: int =
     if len(z) > max_points:
         keep = np.random.default_rng(seed).choice(len(z), max_points, replace=False)
         z, poses = z[keep], poses[keep]
-    size = COLUMN_WIDTH / 3 if size is None else size
-    height = size + 0.45 + (0.25 if title else 0.05)
-    bar, top = 0.42 / height, (0.25 if title else 0.05) / height
+    size = LATENT_PANEL if size is None else size
+    cell = size + 0.5  # a panel and its colour bar
+    head = 0.3 if title else 0.05
+    height, width = 2 * cell + head, 2 * size
     # placed by hand: a 3-D axes' labels reach ~10 % beyond its box, and the boxes are
     # transparent, so the neighbours may overlap a little without hiding the z axis labels
-    fig = new_figure((3 * size, height), layout=None)
+    fig = new_figure((width, height), layout=None)
     panels = [("x (px)", poses[:, 0], "viridis", None), ("y (px)", poses[:, 1], "cividis", None),
               ("θ (rad)", poses[:, 2], "twilight", (-np.pi, np.pi))]
     for i, (label, c, cmap, lim) in enumerate(panels):
-        ax = fig.add_axes((i / 3 - 0.003, bar, 0.297, 1 - bar - top), projection="3d")
+        col, row = i % 2, i // 2
+        left, bottom = col / 2, (height - head - (row + 1) * cell) / height  # the cell's lower left corner
+        ax = fig.add_axes((left + 0.01, bottom + 0.5 / height, 0.46, size / height), projection="3d")
         ax.set_facecolor((1, 1, 1, 0))
         for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
             axis.set_pane_color((1, 1, 1, 1))
             axis.set_major_locator(MaxNLocator(2, prune="both"))  # two ticks: no crowded corner
             axis.set_tick_params(pad=-1)
-            axis.labelpad = -6
+            axis.labelpad = -5
         kw = {} if lim is None else dict(vmin=lim[0], vmax=lim[1])
         sc = ax.scatter(z[:, 0], z[:, 1], z[:, 2], c=c, cmap=cmap, s=2, alpha=0.85, linewidths=0, **kw)
         ax.set_xlabel("$z_1$", fontsize=9)
         ax.set_ylabel("$z_2$", fontsize=9)
         ax.set_zlabel("$z_3$", fontsize=9)
-        ax.tick_params(labelsize=8)
-        ax.set_box_aspect(None, zoom=0.95)
-        ax.set_title(f"coloured by {label.split()[0]}", fontsize=9, pad=0, y=0.97)
-        cax = fig.add_axes((i / 3 + 0.04, 0.34 / height, 1 / 3 - 0.1, 0.07 / height))
+        ax.tick_params(labelsize=9)
+        ax.set_box_aspect(None, zoom=0.9)
+        ax.set_title(f"coloured by {label.split()[0]}", fontsize=9, pad=0, y=0.98)
+        cax = fig.add_axes((left + 0.08, bottom + 0.36 / height, 0.34, 0.07 / height))
         cb = fig.colorbar(sc, cax=cax, orientation="horizontal")
         cb.set_label(label, fontsize=9, labelpad=1)
-        cb.ax.tick_params(labelsize=8)
+        cb.ax.tick_params(labelsize=9)
+        cb.ax.xaxis.set_major_locator(MaxNLocator(3))
     if title:
-        fig.suptitle(title, fontsize=10, y=1 - 0.02 / height)
+        fig.suptitle(title, fontsize=9.5, y=1 - 0.04 / height)
     return fig
 
 
@@ -108,7 +117,7 @@ def loss_figure(history, title: str = ""):
     ``history``: ``{"train": [...], "val": [...], "reference": {"mean_image": float,
     "copy_last": float}}`` (``reference`` optional). Returns a figure with one axes.
     """
-    fig = new_figure((5.5, 3.6))
+    fig = new_figure((FIGURE_WIDTH, 3.1))
     ax = fig.subplots()
     ax.set_facecolor("white")
     shown = []
@@ -133,12 +142,13 @@ def loss_figure(history, title: str = ""):
     ax.yaxis.set_minor_locator(LogLocator(subs="auto"))
     ax.yaxis.set_minor_formatter(NullFormatter())
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel("epoch")
-    ax.set_ylabel("MSE (log scale)")
+    ax.set_xlabel("epoch", fontsize=9)
+    ax.set_ylabel("MSE (log scale)", fontsize=9)
+    ax.tick_params(labelsize=8.5)
     if ax.lines:
-        fig.legend(loc="outside lower center", ncol=2, fontsize=9, frameon=False)
+        fig.legend(loc="outside lower center", ncol=2, fontsize=8.5, frameon=False)
     if title:
-        ax.set_title(title, fontsize=11)
+        ax.set_title(title, fontsize=9)
     return fig
 
 
@@ -149,14 +159,18 @@ def latent_maps_figure(latents: dict, colour, cmap: str = "coolwarm"):
     going further"): ``latents`` maps a title to z (N, >=2), drawn along (z_1, z_2) with equal
     axes and coloured by ``colour`` (N,), the true x in px (0-200, white at the wall's x = 100)."""
     rows = -(-len(latents) // 2)
-    fig = new_figure((COLUMN_WIDTH, 2.3 * rows + 0.5))
+    fig = new_figure((FIGURE_WIDTH, 1.85 * rows + 0.55))
     axes = fig.subplots(rows, 2, squeeze=False).ravel()
     for ax, (name, z) in zip(axes, latents.items()):
         sc = ax.scatter(z[:, 0], z[:, 1], c=colour, s=2, cmap=cmap, vmin=0, vmax=200, linewidths=0)
-        ax.set(title=name, aspect="equal", xlabel="$z_1$", ylabel="$z_2$")
+        ax.set(aspect="equal", xlabel="$z_1$", ylabel="$z_2$")
+        ax.set_title(name, fontsize=9)
+        ax.tick_params(labelsize=8)
     for ax in axes[len(latents):]:
         ax.set_axis_off()
-    fig.colorbar(sc, ax=list(axes), label="true x (px)", orientation="horizontal", shrink=0.6, aspect=30)
+    bar = fig.colorbar(sc, ax=list(axes), orientation="horizontal", shrink=0.6, aspect=30)
+    bar.set_label("true x (px)", fontsize=9)
+    bar.ax.tick_params(labelsize=8)
     return fig
 
 
@@ -198,8 +212,8 @@ def wall_pairs_figure(room, pos, i, j, groups: dict, band: float = 40.0, n: int 
 
 # --- chapter "What the agent learned" ---------------------------------------------------------
 
-def seed_figure(panels: dict, columns: int = 3, zero: bool = False, lines: dict | None = None,
-                ylabel: str = "", width: float = COLUMN_WIDTH):
+def seed_figure(panels: dict, columns: int = 2, zero: bool = False, lines: dict | None = None,
+                ylabel: str = "", width: float = FIGURE_WIDTH):
     """One value per seed (coloured dots) and their mean with its 95 % t-interval (black square
     and bar) for each group of each panel (chapters "What the agent learned", "Ablations").
 
@@ -212,7 +226,7 @@ def seed_figure(panels: dict, columns: int = 3, zero: bool = False, lines: dict 
     from ..measures.stats import interval
 
     rows = -(-len(panels) // columns)
-    fig = new_figure((width, 0.3 + 1.95 * rows + (0.3 if lines else 0)))
+    fig = new_figure((width, 0.35 + 1.9 * rows + (0.3 if lines else 0)))
     axes = fig.subplots(rows, columns, squeeze=False).ravel()
     for ax, (title, groups) in zip(axes, panels.items()):
         for i, v in enumerate(groups.values()):
@@ -223,26 +237,27 @@ def seed_figure(panels: dict, columns: int = 3, zero: bool = False, lines: dict 
             ax.axhline(y, color="0.35", ls=style, lw=1.1, label=label)
         if zero:
             ax.axhline(0, color="0.35", lw=0.8)
-        ax.set_xticks(range(len(groups)), [g.replace("_", "_\n") for g in groups], fontsize=7)
+        ax.set_xticks(range(len(groups)), [g.replace("_", "_\n") for g in groups], fontsize=8)
         ax.set_xlim(-0.5, len(groups) - 0.5)
-        ax.set_title(title, fontsize=8)
-        ax.tick_params(axis="y", labelsize=7)
+        ax.set_title(title, fontsize=8.5)
+        ax.tick_params(axis="y", labelsize=8)
     for ax in axes[len(panels):]:
         ax.set_visible(False)
     for ax in axes[::columns]:
-        ax.set_ylabel(ylabel, fontsize=8)
+        ax.set_ylabel(ylabel, fontsize=8.5)
     if lines:
-        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7,
+        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8,
                    frameon=False)
     return fig
 
 
-def claim_figure(panels: dict, claims: dict, width: float = COLUMN_WIDTH):
-    """The paper's claims against what we measured (the book's front page): :func:`seed_figure`
-    with one panel per measure (``panels`` as there: ``{title: {room: [value per seed]}}``) and,
+def claim_figure(panels: dict, claims: dict, width: float = FIGURE_WIDTH):
+    """The paper's claims against what we measured, as values per seed (the book's front page;
+    :func:`src.figures.claim_figure` calls this when given values): :func:`seed_figure` with one
+    panel per measure, stacked (``panels`` as there: ``{title: {room: [value per seed]}}``) and,
     under each room's name, what the paper claims for it (``claims``: ``{room: words}``)."""
-    fig = seed_figure(panels, columns=len(panels), width=width)
-    fig.set_size_inches(width, 1.9)  # one row of panels, short: the front page's first screens
+    fig = seed_figure(panels, columns=1, width=width)
+    fig.set_size_inches(width, 0.25 + 1.55 * len(panels))  # short panels: the front page's first screens
     for ax, groups in zip(fig.axes, panels.values()):
         ax.set_xticks(range(len(groups)), [f"{g}\npaper: {claims.get(g, '')}" for g in groups], fontsize=8)
     return fig

@@ -16,7 +16,7 @@ from ..learning.data import WINDOW
 from ..learning.step import evaluate
 from ..learning.train import inputs_for
 from ..world.moves import kinds, outcomes
-from .canvas import COLUMN_WIDTH, new_figure
+from .canvas import FIGURE_WIDTH, new_figure
 from .world import draw_strip
 
 CASES = ("turn", "free move", "stop")
@@ -35,7 +35,7 @@ def warp_cases(traj, room=None, n: int = WINDOW, starts=None) -> dict:
     return {c: int(starts[np.argmax(m)]) for c, m in picks.items() if m.any()}
 
 
-def warp_figure(model, traj, config, room=None, starts=None, width: float = COLUMN_WIDTH):
+def warp_figure(model, traj, config, room=None, starts=None, width: float = FIGURE_WIDTH):
     """The warp field of ``model`` (a warp decoder trained with ``config``, a
     :class:`~src.learning.config.TrainConfig`) on one window per case of :data:`CASES` of
     ``traj`` (:func:`warp_cases`): per column the strips o_{n-1}, the prediction and o_n, and
@@ -52,7 +52,7 @@ def warp_figure(model, traj, config, room=None, starts=None, width: float = COLU
     with torch.no_grad():
         field, _, _ = model.warp_parts(torch.as_tensor(z), obs[torch.as_tensor(s + n - 2)])  # (K, R)
     field, pred = field.numpy(), pred.numpy()
-    fig = new_figure((width, 3.0))
+    fig = new_figure((width, 3.3))
     cols = fig.subfigures(1, len(cases), squeeze=False)[0]
     bound = model.cfg.warp_range
     for k, (sub, (case, start)) in enumerate(zip(cols, cases.items())):
@@ -62,14 +62,14 @@ def warp_figure(model, traj, config, room=None, starts=None, width: float = COLU
             draw_strip(ax, img, lab if k == 0 else None)
         a = traj.actions[start + n - 2]
         axes[0].set_title(f"{case}\n" + (f"v = {a[0]:.1f} px" if a[1] == 0 else f"w = {np.degrees(a[1]):.0f}°"),
-                          fontsize=9)
+                          fontsize=8.5)
         ax = axes[3]
         ax.axhline(0.0, color="0.6", lw=0.8)
         ax.plot(np.arange(field.shape[1]), field[k], color="tab:blue", lw=1.2)
         ax.set_xlim(0, field.shape[1] - 1)
         ax.set_ylim(-1.05 * bound, 1.05 * bound)
         ax.set_xlabel("pixel", fontsize=8)
-        ax.tick_params(labelsize=7)
+        ax.tick_params(labelsize=8)
         if k == 0:
             ax.set_ylabel("field d (px)", fontsize=8)
     return fig

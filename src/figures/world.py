@@ -15,7 +15,7 @@ from ..world.camera import render
 from ..world.rooms import Room, as_room
 from ..world.topdown import draw_room
 from ..world.trajectory import collect
-from .canvas import COLUMN_WIDTH, new_figure
+from .canvas import FIGURE_WIDTH, new_figure
 
 
 def room_figure(room, pose=None, trajectory=None, size: float = 3.2, axis_labels: bool = True,
@@ -46,7 +46,7 @@ MAX_HEIGHT = 6.0
 """The tallest :func:`strip_figure`, in inches, however many images it shows."""
 
 
-def strip_figure(images, labels=None, width: float = COLUMN_WIDTH, max_height: float = MAX_HEIGHT):
+def strip_figure(images, labels=None, width: float = FIGURE_WIDTH, max_height: float = MAX_HEIGHT):
     """Observation strips (chapters "Embodiment", "Building the rooms"): ``images`` (N, 3, R),
     channels first, as :func:`src.render` and a trajectory's ``observations`` hold them.
 
@@ -98,15 +98,21 @@ def rooms_figure(rooms=("simple", "wall", "invisible_wall"), poses=None, size: f
                  label_invisible: bool = False):
     """The rooms side by side from above (chapters "Building the rooms" and the introduction),
     optionally each with the agent at ``poses[i]``. ``size``: inches per room, by default as
-    much as fits the text column (at most 2.9); ``label_invisible``: see :func:`draw_room`."""
+    much as fits :data:`~src.figures.canvas.FIGURE_WIDTH` (at most 2.9), with 8-pt ticks, so
+    that it reads on a phone; ``label_invisible``: see :func:`draw_room`."""
     rooms = [as_room(r) for r in rooms]
-    size = min(2.9, COLUMN_WIDTH / len(rooms)) if size is None else size
-    fig = new_figure((size * len(rooms), size + 0.35))
+    size = min(2.9, (FIGURE_WIDTH - 0.3) / len(rooms)) if size is None else size
+    fig = new_figure((size * len(rooms) + 0.3, size + 0.45))
     axes = fig.subplots(1, len(rooms), squeeze=False)[0]
     for i, (ax, room) in enumerate(zip(axes, rooms)):
         draw_room(ax, room, pose=None if poses is None else poses[i], label_invisible=label_invisible)
+        ax.tick_params(labelsize=8)
+        ax.set_title(ax.get_title(), fontsize=9)
+        ax.xaxis.label.set_fontsize(8.5)
+        ax.yaxis.label.set_fontsize(8.5)
         if i:
             ax.set_ylabel("")  # one y label for the row
+            ax.set_yticklabels([])
     return fig
 
 
@@ -124,8 +130,8 @@ def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size:
 
     ``trajectories``: a :class:`~src.learning.data.Trajectory`, a poses array (T, >=2) or a list of them;
     ``rooms``: the rooms (names or :class:`~src.world.rooms.Room`), by default each trajectory's
-    ``meta["room"]``; ``size``: inches per panel, by default the text column shared between
-    the panels; ``label_invisible``: a legend entry "invisible wall" under the panels of rooms
+    ``meta["room"]``; ``size``: inches per panel, by default
+    :data:`~src.figures.canvas.FIGURE_WIDTH` shared between two panels; ``label_invisible``: a legend entry "invisible wall" under the panels of rooms
     that have one, drawn as on the maps (white dashes edged in black). Axes: x (px), y (px);
     the colour bar under the panels is labelled.
     """
@@ -142,9 +148,11 @@ def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size:
         hists.append(100.0 * h / max(len(p), 1))
     vmax = max(h.max() for h in hists) or 1.0
     n = len(items)
-    size = min(3.2, (COLUMN_WIDTH - 0.35) / n) if size is None else size
-    fig = new_figure((size * n + 0.35, size + 0.95))
-    axes = fig.subplots(1, n, squeeze=False, sharey=True)[0]
+    columns = min(n, 2)  # two maps a row: each large enough to read, the text large enough for a phone
+    rows = -(-n // columns)
+    size = min(3.2, (FIGURE_WIDTH - 0.35) / columns) if size is None else size
+    fig = new_figure((size * columns + 0.35, rows * (size + 0.3) + 0.75))
+    axes = fig.subplots(rows, columns, squeeze=False, sharey=True).ravel()
     hidden = None
     for i, (ax, h, room) in enumerate(zip(axes, hists, rooms)):
         im = ax.imshow(h.T, origin="lower", extent=(0, room.size, 0, room.size), cmap="viridis",
@@ -153,12 +161,16 @@ def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size:
         hidden = _thin_walls(ax) or hidden
         ax.set_title(titles[i] if titles is not None else room.name, fontsize=9)
         ax.tick_params(labelsize=8)
-        ax.xaxis.label.set_fontsize(9)
-        ax.yaxis.label.set_fontsize(9)
-        if i:
+        ax.xaxis.label.set_fontsize(8.5)
+        ax.yaxis.label.set_fontsize(8.5)
+        if i % columns:
             ax.set_ylabel("")  # one y label for the row
-    cb = fig.colorbar(im, ax=list(axes), orientation="horizontal", shrink=0.6, aspect=40, pad=0.04)
-    cb.set_label("% of steps per bin", fontsize=9)
+        if i < n - columns:
+            ax.set_xlabel("")  # one x label for the column
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    cb = fig.colorbar(im, ax=list(axes[:n]), orientation="horizontal", shrink=0.7, aspect=30, pad=0.04)
+    cb.set_label("% of steps per bin", fontsize=8.5)
     cb.ax.tick_params(labelsize=8)
     if label_invisible and hidden is not None:
         fig.legend([hidden], ["invisible\nwall"], loc="lower right", bbox_to_anchor=(1.0, 0.02), fontsize=8,
@@ -183,16 +195,16 @@ def _thin_walls(ax):
 
 
 def action_figure(actions, title: str | None = None):
-    """The action distribution (chapter "Sensorimotor data"): how many steps move and how many
-    turn, the forward distances v of the moves and the turning angles w of the turns.
+    """The action distribution (chapter "Sensorimotor data"), top to bottom: how many steps move
+    and how many turn, the forward distances v of the moves and the turning angles w of the turns.
     ``actions``: (T, 2) as (v, w), or a :class:`~src.learning.data.Trajectory`."""
     a = np.asarray(getattr(actions, "actions", actions), dtype=np.float64)
     turn = a[:, 1] != 0
     move = ~turn
-    fig = new_figure((COLUMN_WIDTH, 2.3))
-    ax0, ax1, ax2 = fig.subplots(1, 3, width_ratios=[0.62, 1, 1])
-    ax0.bar(["move", "turn"], [move.sum(), turn.sum()], color=["tab:blue", "tab:orange"])
-    ax0.set_ylabel("steps")
+    fig = new_figure((FIGURE_WIDTH, 3.9))
+    ax0, ax1, ax2 = fig.subplots(3, 1, height_ratios=[0.55, 1, 1])
+    ax0.barh(["turn", "move"], [turn.sum(), move.sum()], color=["tab:orange", "tab:blue"])
+    ax0.set_xlabel("steps")
     ax1.hist(a[move, 0], bins=20, range=(0, V_MAX), color="tab:blue")
     ax1.set_xlabel("forward distance v (px)")
     ax1.set_ylabel("moves")
@@ -202,11 +214,13 @@ def action_figure(actions, title: str | None = None):
     for ax in (ax0, ax1, ax2):
         ax.set_facecolor("white")
         ax.tick_params(labelsize=8)
-        ax.xaxis.label.set_fontsize(9)
-        ax.yaxis.label.set_fontsize(9)
-        ax.yaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 2.5, 5, 10]))
+        ax.xaxis.label.set_fontsize(8.5)
+        ax.yaxis.label.set_fontsize(8.5)
+    for ax in (ax1, ax2):
+        ax.yaxis.set_major_locator(MaxNLocator(3, steps=[1, 2, 2.5, 5, 10]))
+    ax0.xaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 2.5, 5, 10]))
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, fontsize=9)
     return fig
 
 
@@ -219,19 +233,19 @@ def windows_figure(steps: int = 10_000, n: int | None = None):
     n = WINDOW if n is None else n
     train, val = window_starts(steps, n)
     k = split_point(steps)
-    fig = new_figure((COLUMN_WIDTH, 4.3))
+    fig = new_figure((FIGURE_WIDTH, 4.6))
     top, bottom = fig.subplots(2, 1, height_ratios=[1, 3.4])
     top.barh(0, k, left=0, color="tab:blue", height=0.6)
     top.barh(0, steps - k, left=k, color="tab:orange", height=0.6)
-    top.text(k / 2, 0, f"train: frames 0..{k - 1}\n{len(train)} windows", ha="center", va="center", color="white",
+    top.text(k / 2, 0, f"train: 0..{k - 1}\n{len(train)} windows", ha="center", va="center", color="white",
              fontsize=8)
-    top.text((k + steps) / 2, 0, f"validation: {k}..{steps - 1}\n{len(val)} windows", ha="center", va="center",
-             color="white", fontsize=8)
+    top.text((k + steps) / 2, 0, f"validate\n{len(val)}", ha="center", va="center", color="white", fontsize=8)
     top.set_xlim(0, steps)
     top.set_yticks([])
+    top.set_xticks([0, k, steps])
     top.tick_params(labelsize=8)
-    top.set_xlabel("time step", fontsize=9)
-    top.set_title(f"{steps} steps split 2:1 in time; windows of n = {n}", fontsize=10)
+    top.set_xlabel("time step", fontsize=8.5)
+    top.set_title(f"{steps} steps split 2:1 in time; windows of n = {n}", fontsize=9)
 
     lo, hi = k - n - 8, k + n + 6
     rows = [s for s in range(lo, hi) if s in set(train[-6:]) or s in set(val[:6])]
@@ -241,13 +255,14 @@ def windows_figure(steps: int = 10_000, n: int | None = None):
         for j in range(n):
             bottom.add_patch(Rectangle((s + j, r), 0.9, 0.7, color=colour, alpha=1.0 if j == n - 1 else 0.35, lw=0))
     bottom.axvline(k - 0.05, color="black", lw=1.2, ls="--")
-    bottom.text(k + 0.3, len(rows) + 0.2, "split", va="bottom", fontsize=9)
+    bottom.text(k + 0.3, len(rows) + 0.2, "split", va="bottom", fontsize=8.5)
     # in the empty corner above the training windows, left of the split
-    bottom.text(lo + 0.3, len(rows) - 0.3, f"{len(skipped)} windows would straddle\nthe split: not used",
-                va="top", ha="left", fontsize=9)
+    bottom.text(lo + 0.3, len(rows) - 0.3, f"{len(skipped)} windows would\nstraddle the split:\nnot used",
+                va="top", ha="left", fontsize=8.5)
     bottom.set_xlim(lo, hi)
     bottom.set_ylim(-0.4, len(rows) + 1.2)
-    bottom.set_yticks(np.arange(len(rows)) + 0.35, [f"window at {s}" for s in rows], fontsize=8)
+    bottom.set_yticks(np.arange(len(rows)) + 0.35, [f"at {s}" for s in rows], fontsize=8)
+    bottom.set_ylabel("window starting", fontsize=8.5)
     bottom.tick_params(axis="x", labelsize=8)
-    bottom.set_xlabel("frame (light: inputs $o_1..o_{n-1}$ with their actions; dark: target $o_n$)", fontsize=9)
+    bottom.set_xlabel("frame (light: inputs $o_1..o_{n-1}$ with their\nactions; dark: target $o_n$)", fontsize=8.5)
     return fig
