@@ -428,7 +428,8 @@ def test_each_page_lists_what_it_cites_and_the_references_page_everything():
     full = (ROOT / "book" / "references.md").read_text(encoding="utf-8")
     assert "```{bibliography}\n```" in full
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text(encoding="utf-8"))
-    assert {"file": "book/references"} in toc["chapters"]
+    chapters = toc.get("chapters", []) + [c for p in toc.get("parts", []) for c in p["chapters"]]
+    assert {"file": "book/references"} in chapters
     config = yaml.safe_load((ROOT / "_config.yml").read_text(encoding="utf-8"))["sphinx"]["config"]
     assert {"myst.domains", "bibtex.duplicate_citation"} <= set(config["suppress_warnings"])
 

@@ -35,7 +35,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
 CHAPTERS = sorted(BOOK.glob("*.ipynb"))
-PAGES = [*CHAPTERS, BOOK / "index.md", BOOK / "notation.md", BOOK / "references.md"]
+PAGES = [*CHAPTERS, *(p for p in sorted(BOOK.glob("*.md")) if p.name != "STYLE.md")]  # STYLE.md is for authors
 FOLDED = {"hide-input", "remove-input", "remove-cell", "hide-cell"}
 HISTORY = re.compile(r"\b(earlier|used to|corrections?|corrected|formerly|previously)\b"
                      r"|\bthe book (said|reported|showed|claimed)\b", re.I)
@@ -107,7 +107,7 @@ def test_chapter_code_is_short(path):
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
 def test_shown_code_fits_the_column(path):
-    shown = [c for c in _cells(path, "code") if "hide-input" not in c.get("metadata", {}).get("tags", [])]
+    shown = [c for c in _cells(path, "code") if not {"hide-input", "remove-input"} & set(c.get("metadata", {}).get("tags", []))]
     long = [line for c in shown for line in "".join(c["source"]).splitlines() if len(line) > 78]
     assert not long, f"{path.name}: {len(long)} lines over 78 characters, the first: {long[0]!r}"
 
