@@ -3,8 +3,8 @@
 - code: at most 150 lines of code per chapter (blank lines, comments, lines of text such as a
   caption's continuation, and the hidden install cell not counted) and no function over 12
   lines defined in a chapter: the rest lives in ``src``;
-- shown code: no line over 78 characters (what a code cell shows at 1280 px without
-  scrolling; folded cells, tagged ``hide-input``, are not counted);
+- shown code: no line over 75 characters (what a code cell shows at 1280 px without
+  scrolling, measured in Chromium; folded and removed cells are not counted);
 - prose: at most 3,500 words per chapter, code blocks and math not counted;
 - outputs: no printed output (a stream) over 30 lines;
 - no internal history: no commit hash and no "prototype" in the prose, and no sentence about
@@ -108,8 +108,8 @@ def test_chapter_code_is_short(path):
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
 def test_shown_code_fits_the_column(path):
     shown = [c for c in _cells(path, "code") if not {"hide-input", "remove-input"} & set(c.get("metadata", {}).get("tags", []))]
-    long = [line for c in shown for line in "".join(c["source"]).splitlines() if len(line) > 78]
-    assert not long, f"{path.name}: {len(long)} lines over 78 characters, the first: {long[0]!r}"
+    long = [line for c in shown for line in "".join(c["source"]).splitlines() if len(line) > 75]
+    assert not long, f"{path.name}: {len(long)} lines over 75 characters, the first: {long[0]!r}"
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
