@@ -261,7 +261,7 @@ def test_download_button_offers_executed_notebooks(built_book):
     nb = json.loads((built_book / "_sources" / "book" / "rooms.ipynb").read_text())
     kinds = {k for cell in nb["cells"] if cell["cell_type"] == "code" for out in cell.get("outputs", [])
              for k in out.get("data", {})}
-    assert "image/png" in kinds, "the downloadable notebook should hold its figures"
+    assert kinds & {"image/svg+xml", "image/png"}, "the downloadable notebook should hold its figures"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -526,8 +526,9 @@ class _ArticleText(HTMLParser):
         self._open_tables: list[dict] = []
         self._in_caption = 0
         self.images: list[dict] = []   # src and alt of every <img> in the article
-        self.code: list[str] = []      # the text of the code cells shown (their input)
+        self.code: list[str] = []      # the text of the code cells shown (their input, not folded)
         self._in_code = 0
+        self._folded = 0               # > 0 inside a <details> (a folded cell input or dropdown)
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
@@ -542,6 +543,8 @@ class _ArticleText(HTMLParser):
         self.stack.append((tag, skipped))
         if "cell_input" in classes or self._in_code:
             self._in_code += 1
+        if tag == "details" or self._folded:
+            self._folded += 1
         if tag == "table":
             record = {"id": a.get("id", ""), "caption": "", "first_cell": "",
                       "in_figure": any(t == "figure" for t, _ in self.stack[:-1])}
@@ -564,6 +567,8 @@ class _ArticleText(HTMLParser):
             top, _ = self.stack.pop()
             if self._in_code:
                 self._in_code -= 1
+            if self._folded:
+                self._folded -= 1
             if top == "table" and self._open_tables:
                 self._open_tables.pop()
             if top == "caption" and self._in_caption:
@@ -574,7 +579,7 @@ class _ArticleText(HTMLParser):
     def handle_data(self, data):
         if not self.depth:
             return
-        if self._in_code:
+        if self._in_code and not self._folded:
             self.code.append(data)
         if self._in_caption and self._open_tables:
             self._open_tables[-1]["caption"] += data
@@ -648,6 +653,9 @@ def test_alt_text_and_captions_read_twice_are_found():
              'caption="The three claims and our `verdicts`, seeds 0-4.")</pre></div></div>' + caption + '</article>')
     (problem,) = rendered_text_problems(shown)
     assert "read twice" in problem and "tbl-a" in problem
+    folded = shown.replace('<div class="cell_input', '<details class="hide above-input"><div class="cell_input')
+    folded = folded.replace("</pre></div></div>", "</pre></div></div></details>")
+    assert rendered_text_problems(folded) == []  # a folded code cell is not read unless opened
     in_figure = f'<article><figure>{caption}<figcaption>Fig. 1 Again.</figcaption></figure></article>'
     assert "two captions" in rendered_text_problems(in_figure)[0]
     bad = ('<article><img src="../_images/abc123.png" alt="../_images/abc123.png">'

@@ -200,8 +200,11 @@ def test_book_figures_show_as_white_svg_with_their_alt_text(monkeypatch):
     assert abs(width - _png_width(fig)) <= 2  # as large on the page as the PNG would be
     assert F.rooms_figure(["simple"]).svg() == F.rooms_figure(["simple"]).svg()  # the same figure, the same file
     assert "<dc:date>" not in svg
-    assert meta["image/svg+xml"]["alt"] == fig.alt_text() and fig.alt_text().startswith("A figure: simple")
-    assert fig.describe("The simple room from above.").alt_text() == "The simple room from above."
+    assert meta["image/svg+xml"]["alt"] == fig.alt_text() == "The room simple from above, its walls in their colours."
+    bare = canvas.new_figure((2, 2))
+    bare.add_subplot().set(title="t", xlabel="x (px)")
+    assert bare.alt_text() == "A figure: t, x: x (px)"  # words from its titles when no alt was given
+    assert fig.describe("The simple room   from above.").alt_text() == "The simple room from above."
     assert fig._repr_mimebundle_()[1]["image/svg+xml"]["alt"] == "The simple room from above."
     monkeypatch.setattr(canvas, "FORMAT", "png")
     data, meta = fig._repr_mimebundle_()
@@ -429,6 +432,13 @@ def all_figures(traj, ideas) -> dict:
     } | ideas
 
 
+def test_every_figure_says_what_it_shows(book_figures):
+    """Its alt text (the page's <img alt>): words of its own, not the fallback made of its labels."""
+    fallback = {name: fig.alt_text() for name, fig in book_figures.items() if not fig.alt}
+    assert not fallback, fallback
+    assert all(len(fig.alt.split()) >= 8 for fig in book_figures.values())
+
+
 def test_every_figure_s_text_is_at_least_10_px(book_figures):
     small = {name: [(text, round(px, 1)) for text, px in _text_px(fig) if px < MIN_TEXT_PX]
              for name, fig in book_figures.items()}
@@ -477,9 +487,11 @@ def test_claim_figure_says_what_the_paper_claims():
                          {"simple": "flat", "wall": "bent", "invisible_wall": "bent"})
     assert [ax.get_title() for ax in fig.axes] == ["how flat", "wall index"]
     assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == [
-        "simple\npaper: flat", "wall\npaper: bent", "invisible_wall\npaper: bent"]
-    assert fig.get_figheight() <= 3.5 and _png_width(fig) <= COLUMN_PX  # two short panels, one above the other
-    assert fig.axes[0].get_position().y0 > fig.axes[1].get_position().y1
+        "simple\npaper:\nflat", "wall\npaper:\nbent", "invisible_\nwall\npaper:\nbent"]
+    assert fig.get_figheight() <= 2.4 and _png_width(fig) <= COLUMN_PX  # short: the front page's first screens
+    fig.png()
+    boxes = [t.get_window_extent() for t in fig.axes[0].get_xticklabels()]
+    assert all(a.x1 < b.x0 for a, b in zip(boxes, boxes[1:]))  # the labels do not overlap
 
 
 def test_latent_plotly_ticks_are_few_and_readable(latent):

@@ -105,7 +105,7 @@ def test_claim_figure_draws_the_claim_beside_the_measured_clouds():
         assert ax.get_xlabel() == f"flatness {flatness(z, p, max_points=2000)['flatness']:.2f}"
     groups = {room: [0.9, 0.8, 0.85] for room in src.ROOM_NAMES}
     old = F.claim_figure({"how flat": groups}, R.CLAIMS)  # the front page's form: values per seed
-    assert [t.get_text() for t in old.axes[0].get_xticklabels()][0] == "simple\npaper: flat"
+    assert [t.get_text() for t in old.axes[0].get_xticklabels()][2] == "invisible_\nwall\npaper:\nbent"
 
 
 def test_claim_figure_loads_the_shipped_clouds():

@@ -38,7 +38,8 @@ def prediction_figure(recent, pred, titles=None, width: float = FIGURE_WIDTH):
         mse = float(np.mean((pred[k] - recent[k, 2]) ** 2))
         name = f"example {k + 1}" if titles is None else titles[k]
         axes[0].set_title(f"{name} (MSE {mse:.4f})", fontsize=9.5)
-    return fig
+    return fig.describe(f"{K} example{'s' if K > 1 else ''} of a window's last three images and the network's "
+                        "prediction of the last one, as colour strips one under the other, with each prediction's error.")
 
 
 LATENT_PANEL = 1.95
@@ -95,7 +96,8 @@ def latent_figure(z, poses, title: str = "", max_points: int = 4000, seed: int =
         cb.ax.xaxis.set_major_locator(MaxNLocator(3))
     if title:
         fig.suptitle(title, fontsize=9.5, y=1 - 0.04 / height)
-    return fig
+    return fig.describe((f"{title}: " if title else "") + f"the learned states z of {len(z)} windows as a 3-D point "
+                        "cloud, drawn three times, coloured by the agent's true x, y and heading.")
 
 
 def _log_ticks(lo: float, hi: float) -> list[float]:
@@ -149,7 +151,8 @@ def loss_figure(history, title: str = ""):
         fig.legend(loc="outside lower center", ncol=2, fontsize=8.5, frameon=False)
     if title:
         ax.set_title(title, fontsize=9)
-    return fig
+    return fig.describe((f"{title}: " if title else "") + "the training and validation error per epoch on a log "
+                        "scale, against the error of predicting the mean image and of copying the last image.")
 
 
 # --- chapter "Measuring topology and going further" -------------------------------------------
@@ -171,7 +174,7 @@ def latent_maps_figure(latents: dict, colour, cmap: str = "coolwarm"):
     bar = fig.colorbar(sc, ax=list(axes), orientation="horizontal", shrink=0.6, aspect=30)
     bar.set_label("true x (px)", fontsize=9)
     bar.ax.tick_params(labelsize=8)
-    return fig
+    return fig.describe("Latent states drawn along z1 and z2, coloured by the true x: " + ", ".join(latents) + ".")
 
 
 def geodesic_figure(room, pairs, colours=("black", "tab:brown", "tab:gray"), size: float = 3.4):
@@ -189,7 +192,8 @@ def geodesic_figure(room, pairs, colours=("black", "tab:brown", "tab:gray"), siz
         ax.plot(*zip(p, q), color=colour, ls=":", lw=1.2)
         ax.plot(*zip(*path), color=colour, lw=2, marker="o", markevery=[0, len(path) - 1], ms=4)
     ax.set_title("straight (dotted) and geodesic (solid)", fontsize=9)
-    return fig
+    return fig.describe(f"{len(pairs)} pairs of points in the room {room} from above: the straight segment between "
+                        "them dotted, the shortest walk inside the room solid, bending at the passage when the wall blocks.")
 
 
 def wall_pairs_figure(room, pos, i, j, groups: dict, band: float = 40.0, n: int = 25, seed: int = 0,
@@ -206,7 +210,8 @@ def wall_pairs_figure(room, pos, i, j, groups: dict, band: float = 40.0, n: int 
         for m, k in enumerate(rng.choice(np.flatnonzero(mask), size=n, replace=False)):
             ax.plot(*zip(pos[i[k]], pos[j[k]]), color=colour, lw=1, marker="o", ms=2, label=None if m else label)
     fig.legend(loc="outside lower center", ncol=len(groups), fontsize=8, frameon=False)
-    return fig
+    return fig.describe(f"The room {room} from above with {n} pairs of positions of each group joined by lines ("
+                        + ", ".join(groups) + f"), the band of {band:.0f} px on each side of the wall shaded.")
 
 
 
@@ -248,16 +253,21 @@ def seed_figure(panels: dict, columns: int = 2, zero: bool = False, lines: dict 
     if lines:
         fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8,
                    frameon=False)
-    return fig
+    return fig.describe("One dot per seed and the mean with its 95 % interval, for each group, in panels: "
+                        + "; ".join(panels) + ".")
 
 
 def claim_figure(panels: dict, claims: dict, width: float = FIGURE_WIDTH):
     """The paper's claims against what we measured, as values per seed (the book's front page;
     :func:`src.figures.claim_figure` calls this when given values): :func:`seed_figure` with one
-    panel per measure, stacked (``panels`` as there: ``{title: {room: [value per seed]}}``) and,
-    under each room's name, what the paper claims for it (``claims``: ``{room: words}``)."""
-    fig = seed_figure(panels, columns=1, width=width)
-    fig.set_size_inches(width, 0.25 + 1.55 * len(panels))  # short panels: the front page's first screens
+    short panel per measure, side by side (``panels`` as there: ``{title: {room: [value per
+    seed]}}``) and, under each room's name, what the paper claims for it (``claims``: ``{room:
+    words}``); long room names break at "_", so that three fit a panel on a phone."""
+    fig = seed_figure(panels, columns=len(panels), width=width)
+    fig.set_size_inches(width, 2.3)  # one row of short panels: the front page's first screens
     for ax, groups in zip(fig.axes, panels.values()):
-        ax.set_xticks(range(len(groups)), [f"{g}\npaper: {claims.get(g, '')}" for g in groups], fontsize=8)
-    return fig
+        ax.set_xticks(range(len(groups)), [f"{g.replace('_', '_' + chr(10))}\npaper:\n{claims.get(g, '')}"
+                                           for g in groups], fontsize=8)
+    return fig.describe("What the paper claims for each room (" + ", ".join(f"{g} {c}" for g, c in claims.items())
+                        + ") under our values, one dot per seed with the mean and its 95 % interval: "
+                        + "; ".join(panels) + ".")

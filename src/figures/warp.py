@@ -72,7 +72,8 @@ def warp_figure(model, traj, config, room=None, starts=None, width: float = FIGU
         ax.tick_params(labelsize=8)
         if k == 0:
             ax.set_ylabel("field d (px)", fontsize=8)
-    return fig
+    return fig.describe("The warp decoder on a " + ", a ".join(cases) + ": for each, the last image, the prediction "
+                        "and the true next image as colour strips, and under them the displacement field d per pixel.")
 
 
 __all__ = ["CASES", "warp_cases", "warp_figure"]

@@ -24,7 +24,10 @@ def room_figure(room, pose=None, trajectory=None, size: float = 3.2, axis_labels
     fig = new_figure((size, size))
     draw_room(fig.add_subplot(), room, pose=pose, trajectory=trajectory, axis_labels=axis_labels,
               label_invisible=label_invisible)
-    return fig
+    name = as_room(room).name
+    where = "" if pose is None else " with the agent at x = {:.0f}, y = {:.0f} and its field of view".format(*pose[:2])
+    return fig.describe(f"The room {name} from above, its walls in their colours{where}"
+                        + (" and its trail" if trajectory is not None else "") + ".")
 
 
 def draw_strip(ax, image, label: str | None = None):
@@ -65,7 +68,8 @@ def strip_figure(images, labels=None, width: float = FIGURE_WIDTH, max_height: f
         axes = fig.subplots(n, 1, squeeze=False)[:, 0]
         for i, ax in enumerate(axes):
             draw_strip(ax, images[i], None if labels is None else labels[i])
-        return fig
+        named = "" if labels is None else ": " + ", ".join(str(x) for x in labels)
+        return fig.describe(f"{n} camera image{'s' if n > 1 else ''} of 256 pixels as colour strips, one a row{named}.")
     fig = new_figure((width, min(max_height, 1.0 + 0.02 * n)))
     ax = fig.add_subplot()
     ax.imshow(np.clip(images, 0, 1).transpose(0, 2, 1), aspect="auto", interpolation="nearest")   # (N, R, 3)
@@ -75,7 +79,7 @@ def strip_figure(images, labels=None, width: float = FIGURE_WIDTH, max_height: f
     else:
         rows = np.unique(np.linspace(0, n - 1, min(n, 8)).round().astype(int))
         ax.set_yticks(rows, [str(labels[r]) for r in rows])
-    return fig
+    return fig.describe(f"{n} camera images stacked as one picture, time running down and the pixel across.")
 
 
 def show_figure(room, pose=None, seed: int = 0, steps: int = 300):
@@ -88,7 +92,8 @@ def show_figure(room, pose=None, seed: int = 0, steps: int = 300):
     gs = fig.add_gridspec(2, 1, height_ratios=[6, 1])
     draw_room(fig.add_subplot(gs[0]), room, pose=pose, trajectory=traj.poses)
     draw_strip(fig.add_subplot(gs[1]), render(room, np.asarray(pose)[None])[0])
-    return fig
+    return fig.describe(f"The room {room.name} from above with a random walk of {steps} steps and the agent, "
+                        "and under it the image the agent sees.")
 
 
 
@@ -113,7 +118,12 @@ def rooms_figure(rooms=("simple", "wall", "invisible_wall"), poses=None, size: f
         if i:
             ax.set_ylabel("")  # one y label for the row
             ax.set_yticklabels([])
-    return fig
+    names = ", ".join(r.name for r in rooms)
+    hidden = any(not w.visible for r in rooms for w in r.walls)
+    return fig.describe((f"The rooms {names} side by side" if len(rooms) > 1 else f"The room {names}")
+                        + " from above, " + ("their" if len(rooms) > 1 else "its") + " walls in their colours"
+                        + (", an invisible wall dashed" if hidden else "")
+                        + ".")
 
 
 # --- "Sensorimotor data" -----------------------------------------------------------------------
@@ -175,7 +185,9 @@ def coverage_figure(trajectories, rooms=None, bins: int = 40, titles=None, size:
     if label_invisible and hidden is not None:
         fig.legend([hidden], ["invisible\nwall"], loc="lower right", bbox_to_anchor=(1.0, 0.02), fontsize=8,
                    frameon=False, handlelength=2.5)
-    return fig
+    names = [titles[i] if titles is not None else r.name for i, r in enumerate(rooms)]
+    return fig.describe("Where the agent spent its time, as maps of the share of steps in each bin of the room: "
+                        + "; ".join(names) + ".")
 
 
 def _thin_walls(ax):
@@ -221,7 +233,8 @@ def action_figure(actions, title: str | None = None):
     ax0.xaxis.set_major_locator(MaxNLocator(4, steps=[1, 2, 2.5, 5, 10]))
     if title:
         fig.suptitle(title, fontsize=9)
-    return fig
+    return fig.describe(f"The actions: {move.sum()} steps move and {turn.sum()} turn; histograms of the forward "
+                        "distances v of the moves (0 to 10 px) and of the turns w (a quarter turn either way).")
 
 
 def windows_figure(steps: int = 10_000, n: int | None = None):
@@ -265,4 +278,6 @@ def windows_figure(steps: int = 10_000, n: int | None = None):
     bottom.set_ylabel("window starting", fontsize=8.5)
     bottom.tick_params(axis="x", labelsize=8)
     bottom.set_xlabel("frame (light: inputs $o_1..o_{n-1}$ with their\nactions; dark: target $o_n$)", fontsize=8.5)
-    return fig
+    return fig.describe(f"{steps} steps split 2:1 in time: {len(train)} training windows, then {len(val)} "
+                        f"validation windows; a zoom on the split shows windows of {n} frames, and the "
+                        f"{len(skipped)} that would straddle the split left unused.")
