@@ -119,7 +119,9 @@ class Table:
         header, _ = self._columns()
         levels = len(header) - len(self.frame.columns)
         names = list(self.frame.index.names)
-        return names.index(self.key) if self.key in names and self.key not in self.frame.columns else levels
+        if self.key in names and self.key not in self.frame.columns:
+            return names.index(self.key)
+        return levels + list(self.frame.columns).index(self.key)  # where the key is, wherever that is
 
     def _columns(self) -> tuple[list[str], list[list[str]]]:
         """Header and rows as text, the index levels first (a repeated outer level left blank)."""
