@@ -22,7 +22,18 @@ scroll box; ``test_front_page_orients_in_two_screens`` measures the front page.
 
 The rendered text of every page is read too, without a browser
 (``test_rendered_text_reads_well``): every table has a caption (its number and what to look
-at), no number is written "-0.00", and no ``_{`` of TeX stands outside math.
+at) and no caption is read twice (in a code cell shown above the table, or a table inside a
+captioned figure), every image has alt text that says what it shows (not a file path), no
+number is written "-0.00", and no ``_{`` of TeX stands outside math.
+
+A phone is a first-class reader (issue 26): ``test_a_phone_reads_key_columns_and_figures``
+lays each page out at 390 px with every dropdown opened and fails when a table's key column
+(``src.figures.display.table(..., key=...)``, marked by ``book/_ext/key_column.py``) does not lie
+on the screen, when a table with no key is wider than the screen, or when a static figure's
+smallest text shows under 9 px (measured in the SVG or PNG file, scaled to the width the page
+shows it at); ``test_the_phone_check_fails_on_a_wrong_page`` proves it can fail.
+``test_no_console_error_and_one_search_box`` fails, at 1280 and 390 px, on any error in the
+browser's console and on more or fewer than one visible search box.
 """
 from __future__ import annotations
 
