@@ -172,9 +172,11 @@ def test_help_of_train_is_complete_and_help_of_src_short():
 
 
 def test_every_dotted_name_in_the_readme_resolves():
+    """And in "Using the package" (book/package.md), which holds the README's command line and course example."""
     import importlib
 
-    names = set(re.findall(r"\b(src(?:\.[A-Za-z_][A-Za-z0-9_]*)+)", (ROOT / "README.md").read_text()))
+    text = (ROOT / "README.md").read_text() + (ROOT / "book" / "package.md").read_text()  # the README's long parts moved there
+    names = set(re.findall(r"\b(src(?:\.[A-Za-z_][A-Za-z0-9_]*)+)", text))
     assert len(names) > 10
     for dotted in names:
         obj, path = src, "src"
