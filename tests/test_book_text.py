@@ -129,13 +129,10 @@ def _lines(text: str, headings: bool):
         if front:
             front = not (k > 0 and body.strip() == "---")
             continue
-        stripped = body.strip()
-        if stripped.startswith("$$"):
-            if not (stripped.endswith("$$") and len(stripped) > 2):
+        if display_math or body.lstrip().startswith("$$"):
+            if body.count("$$") % 2:
                 display_math = not display_math
-            continue
-        if display_math:
-            continue
+            continue   # display math, opened on a line of its own and closed where "$$" comes again
         m = FENCE.match(body)
         if m:
             marker, directive, rest = m.group(2), m.group(3), m.group(4).strip()
@@ -148,7 +145,7 @@ def _lines(text: str, headings: bool):
                 continue
         if stack and stack[-1][1]:
             continue
-        if stack and stack[-1][2] == "{glossary}" and stripped and not body[0].isspace():
+        if stack and stack[-1][2] == "{glossary}" and body.strip() and not body[0].isspace():
             continue
         if re.match(r"^\s*(:[\w-]+:|\([\w-]+\)=)", body) or (not headings and re.match(r"^\s*#", body)):
             continue
@@ -329,6 +326,7 @@ def test_prose_words_leave_code_math_and_markup_out():
             "```{figure} x.png\n:name: fig-x\n\nA caption.\n```\n")
     assert prose_words(text) == ["Title", "here", "One", "two", "code", "seeds", "Three", "four", "A", "caption"]
     assert len(prose_words(text + "Five six.\n")) == 12            # prose added is counted
+    assert prose_words("$$a = \\frac{b}\n{c}, \\qquad d$$\nSeven.\n") == ["Seven"]   # math over two lines
 
 
 def test_budget_checks_catch_a_wrong_change(tmp_path):
