@@ -3,8 +3,8 @@
 - code: at most 150 lines of code per chapter (blank lines, comments, lines of text such as a
   caption's continuation, and the hidden install cell not counted) and no function over 12
   lines defined in a chapter: the rest lives in ``src``;
-- shown code: no line over 78 characters (what a code cell shows at 1280 px without
-  scrolling; folded cells, tagged ``hide-input``, are not counted);
+- shown code: no line over 75 characters (what a code cell shows at 1280 px without
+  scrolling, measured in Chromium; folded and removed cells are not counted);
 - prose: at most 3,500 words per chapter, code blocks and math not counted;
 - outputs: no printed output (a stream) over 30 lines;
 - no internal history: no commit hash and no "prototype" in the prose, and no sentence about
@@ -35,7 +35,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 BOOK = ROOT / "book"
 CHAPTERS = sorted(BOOK.glob("*.ipynb"))
-PAGES = [*CHAPTERS, BOOK / "index.md", BOOK / "notation.md", BOOK / "references.md"]
+PAGES = [*CHAPTERS, *(p for p in sorted(BOOK.glob("*.md")) if p.name != "STYLE.md")]  # STYLE.md is for authors
 FOLDED = {"hide-input", "remove-input", "remove-cell", "hide-cell"}
 HISTORY = re.compile(r"\b(earlier|used to|corrections?|corrected|formerly|previously)\b"
                      r"|\bthe book (said|reported|showed|claimed)\b", re.I)
@@ -107,9 +107,9 @@ def test_chapter_code_is_short(path):
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
 def test_shown_code_fits_the_column(path):
-    shown = [c for c in _cells(path, "code") if "hide-input" not in c.get("metadata", {}).get("tags", [])]
-    long = [line for c in shown for line in "".join(c["source"]).splitlines() if len(line) > 78]
-    assert not long, f"{path.name}: {len(long)} lines over 78 characters, the first: {long[0]!r}"
+    shown = [c for c in _cells(path, "code") if not {"hide-input", "remove-input"} & set(c.get("metadata", {}).get("tags", []))]
+    long = [line for c in shown for line in "".join(c["source"]).splitlines() if len(line) > 75]
+    assert not long, f"{path.name}: {len(long)} lines over 75 characters, the first: {long[0]!r}"
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)

@@ -32,6 +32,16 @@ def latent():
     return z, poses
 
 
+IDEAS = ("loop_figure", "setup_figure", "network_figure", "windows_idea_figure", "clouds_figure", "claim_figure",
+         "blur_free_figure", "wall_test_figure", "ablation_figure")
+"""The drawings of the book's ideas (src.figures.ideas), each drawn with no arguments."""
+
+
+@pytest.fixture(scope="module")
+def ideas():
+    return {name: getattr(F, name)() for name in IDEAS}
+
+
 def _is_white(fig):
     return tuple(fig.get_facecolor()) == (1.0, 1.0, 1.0, 1.0)
 
@@ -40,8 +50,9 @@ COLUMN_PX = 676  # the book's text column at 1280 px browser width: a wider PNG 
 
 
 def _png_width(fig) -> int:
-    """Width in px of the PNG the book shows (``_repr_png_``: 110 dpi, tight bounding box)."""
-    png = fig._repr_png_()
+    """Width in px of the figure the book shows (its PNG at 110 dpi, tight bounding box; its SVG
+    has the same size)."""
+    png = fig.png()
     return struct.unpack(">I", png[16:20])[0]
 
 
@@ -66,7 +77,7 @@ def test_rooms_from_above_have_axis_labels_and_a_dashed_invisible_wall():
     assert F.room_figure("simple", label_invisible=True).axes[0].get_legend() is None  # no invisible wall
 
 
-def test_default_sizes_fit_the_column(traj, latent):
+def test_default_sizes_fit_the_column(traj, latent, ideas):
     """Each figure, at its default size and as the chapters call it, is shown unshrunk."""
     rng = np.random.default_rng(0)
     history = {"train": [0.3, 0.2], "val": [0.35, 0.25], "reference": {"mean_image": 0.23, "copy_last": 0.14}}
@@ -78,7 +89,7 @@ def test_default_sizes_fit_the_column(traj, latent):
         "prediction": F.prediction_figure(rng.random((3, 3, 3, 256)), rng.random((3, 3, 256))),
         "latent": F.latent_figure(*latent, title="invisible_wall, real actions, seed 0"),
         "loss": F.loss_figure(history, title="shipped run: invisible_wall, real actions, seed 0, 40 epochs"),
-    }
+    } | ideas
     widths = {name: _png_width(fig) for name, fig in figures.items()}
     assert all(w <= COLUMN_PX for w in widths.values()), widths
     assert max(fig.get_figwidth() for fig in figures.values()) <= F.COLUMN_WIDTH
@@ -150,7 +161,7 @@ def test_loss_figure():
     assert ax.get_yscale() == "log"
     assert len(ax.lines) == 4  # two curves, two reference lines
     assert len(F.loss_figure({"train": [0.3], "val": [0.4]}).axes[0].lines) == 2
-    fig._repr_png_()  # draw it
+    fig.png()  # draw it
     assert not any(t.get_text() for t in ax.get_yminorticklabels())  # no minor labels on the log axis
     majors = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
     assert len(majors) >= 2 and all(re.fullmatch(r"[0-9.]+", t) for t in majors), majors  # plain numbers
@@ -173,11 +184,39 @@ def test_log_ticks_are_few_and_round(lo, hi, expected):
     assert FL._log_ticks(lo, hi) == pytest.approx(expected, rel=1e-12)
 
 
-def test_book_figures_show_as_white_png():
+def test_book_figures_show_as_white_svg_with_their_alt_text(monkeypatch):
+    """In a notebook a figure is an SVG (vector: sharp labels) sized as its PNG, with its alt
+    text in the output's metadata (book/_ext/output_alt.py puts it on the page's <img>)."""
+    from src.figures import canvas
+
     fig = F.rooms_figure(["simple"])
     assert isinstance(fig, F.BookFigure) and _is_white(fig)
-    png = fig._repr_png_()
+    png = fig.png()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    data, meta = fig._repr_mimebundle_()
+    assert set(data) == {"image/svg+xml", "text/plain"} and fig._repr_png_() is None  # no PNG beside the SVG
+    svg = data["image/svg+xml"]
+    width = float(re.search(r'<svg[^>]* width="([\d.]+)px"', svg).group(1))
+    assert abs(width - _png_width(fig)) <= 2  # as large on the page as the PNG would be
+    assert F.rooms_figure(["simple"]).svg() == F.rooms_figure(["simple"]).svg()  # the same figure, the same file
+    assert "<dc:date>" not in svg
+    assert meta["image/svg+xml"]["alt"] == fig.alt_text() == "The room simple from above, its walls in their colours."
+    bare = canvas.new_figure((2, 2))
+    bare.add_subplot().set(title="t", xlabel="x (px)")
+    assert bare.alt_text() == "A figure: t, x: x (px)"  # words from its titles when no alt was given
+    assert fig.describe("The simple room   from above.").alt_text() == "The simple room from above."
+    assert fig._repr_mimebundle_()[1]["image/svg+xml"]["alt"] == "The simple room from above."
+    monkeypatch.setattr(canvas, "FORMAT", "png")
+    data, meta = fig._repr_mimebundle_()
+    assert set(data) == {"image/png", "text/plain"} and meta == {"image/png": {"alt": "The simple room from above."}}
+
+
+def test_big_scatters_are_pixels_inside_the_svg_and_its_text_stays_vector():
+    z = np.random.default_rng(0).normal(size=(3000, 3))
+    fig = F.latent_maps_figure({"a": z}, colour=np.linspace(0, 200, 3000))
+    svg = fig.svg()
+    assert "<image" in svg and svg.count("<use") < 1500 and 'id="text_' in svg
+    assert not fig.axes[0].collections[0].get_rasterized()  # put back afterwards
 
 
 # --- plotly ------------------------------------------------------------------------------------
@@ -308,9 +347,9 @@ def test_sphinx_extension_copies_plotly_js(tmp_path, monkeypatch):
 def test_seed_figure():
     rng = np.random.default_rng(0)
     groups = {room: list(rng.random(5)) for room in src.ROOM_NAMES}
-    fig = F.seed_figure({f"metric {k}": groups for k in range(4)})  # 2 rows of 3, the last two hidden
+    fig = F.seed_figure({f"metric {k}": groups for k in range(5)})  # 3 rows of 2 (a phone), the last one hidden
     shown = [ax for ax in fig.axes if ax.get_visible()]
-    assert len(fig.axes) == 6 and len(shown) == 4
+    assert len(fig.axes) == 6 and len(shown) == 5
     ax = shown[0]
     assert ax.get_title() == "metric 0" and len(ax.lines) >= 3  # dots of each group, the means
     assert [t.get_text() for t in ax.get_xticklabels()] == ["simple", "wall", "invisible_\nwall"]
@@ -346,47 +385,101 @@ def test_metrics_chapter_figures_fit_the_column_and_draw_what_their_captions_say
 MIN_TEXT_PX = 10
 
 
-def _text_px(fig) -> list[tuple[str, float]]:
+def _text_px(fig, column: float = COLUMN_PX) -> list[tuple[str, float]]:
     """Every visible piece of text of a matplotlib figure and its height in CSS px as the book
-    shows it: font size (pt) at :data:`~src.figures.canvas.DPI`, shrunk with the PNG when the
-    PNG is wider than the column."""
+    shows it in a text column ``column`` px wide (1280 px: 676; a phone: 342): font size (pt) at
+    :data:`~src.figures.canvas.DPI`, shrunk with the figure when it is wider than the column."""
     from matplotlib.text import Text
 
     from src.figures.canvas import DPI
 
-    scale = min(1.0, COLUMN_PX / _png_width(fig))  # also draws the figure, so ticks exist
+    scale = min(1.0, column / _png_width(fig))  # also draws the figure, so ticks exist
     return [(t.get_text(), t.get_fontsize() * DPI / 72 * scale) for t in fig.findobj(Text)
             if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
 
 
-def test_every_figure_s_text_is_at_least_10_px(traj, latent):
-    z, poses = latent
+@pytest.fixture(scope="module")
+def book_figures(traj, ideas):
+    """Every matplotlib figure of src.figures as the chapters call it (made-up data)."""
+    return all_figures(traj, ideas)
+
+
+def all_figures(traj, ideas) -> dict:
+    """Every matplotlib figure of src.figures as the chapters call it (made-up data)."""
     rng = np.random.default_rng(0)
+    z = rng.normal(size=(500, 3))
+    poses = np.column_stack([rng.uniform(0, 200, 500), rng.uniform(0, 200, 500), rng.uniform(-np.pi, np.pi, 500)])
     history = {"train": [0.3, 0.2], "val": [0.35, 0.25], "reference": {"mean_image": 0.23, "copy_last": 0.14}}
     groups = {room: list(rng.random(5)) for room in src.ROOM_NAMES}
-    figures = {
+    i, j = np.arange(0, 100), np.arange(100, 200)
+    return {
         "room": F.room_figure("wall", pose=(60, 50, 0.8)), "rooms": F.rooms_figure(src.ROOM_NAMES),
         "strip": F.strip_figure(traj.observations[:3], labels=["a", "b", "c"]),
+        "strip, long": F.strip_figure(traj.observations[:100]),
         "coverage": F.coverage_figure([traj] * 3, bins=10, titles=["invisible_wall, seed 0"] * 3,
                                       label_invisible=True),
+        "coverage, one": F.coverage_figure(traj, label_invisible=True),
         "action": F.action_figure(traj), "windows": F.windows_figure(10_000, 15),
         "prediction": F.prediction_figure(rng.random((3, 3, 3, 256)), rng.random((3, 3, 256))),
         "latent": F.latent_figure(z, poses, title="invisible_wall, real actions, seed 0"),
         "loss": F.loss_figure(history, title="live run"),
-        "latent maps": F.latent_maps_figure({"a": z, "b": 2 * z}, colour=poses[:, 0]),
+        "latent maps": F.latent_maps_figure({"a": z, "b": 2 * z, "c": z, "d": z}, colour=poses[:, 0]),
         "geodesic": F.geodesic_figure("wall", [((60, 40), (140, 40))]),
+        "wall pairs": F.wall_pairs_figure("invisible_wall", poses[:, :2], i, j,
+                                          {"across": i % 2 == 0, "same side": i % 2 == 1}, n=5),
         "seeds": F.seed_figure({f"metric {k}": groups for k in range(4)}, lines={"metric 0": {"copy": 0.5}}),
+        "seeds, 2 columns": F.seed_figure({"a": groups, "b": groups}, columns=2, zero=True, ylabel="MSE"),
         "claims": F.claim_figure({"a": groups, "b": groups}, {"simple": "flat", "wall": "bent"}),
-    }
+    } | ideas
+
+
+def test_every_figure_says_what_it_shows(book_figures):
+    """Its alt text (the page's <img alt>): words of its own, not the fallback made of its labels."""
+    fallback = {name: fig.alt_text() for name, fig in book_figures.items() if not fig.alt}
+    assert not fallback, fallback
+    assert all(len(fig.alt.split()) >= 8 for fig in book_figures.values())
+
+
+def test_every_figure_s_text_is_at_least_10_px(book_figures):
     small = {name: [(text, round(px, 1)) for text, px in _text_px(fig) if px < MIN_TEXT_PX]
-             for name, fig in figures.items()}
+             for name, fig in book_figures.items()}
     assert not any(small.values()), {k: v for k, v in small.items() if v}
+
+
+MIN_PHONE_PX = 9
+PHONE_PX = 342  # the text column of a phone 390 px wide: a wider figure is shown shrunk to it
+
+
+def test_every_figure_s_text_is_at_least_9_px_on_a_phone(book_figures):
+    """Issue 26: a phone is a first-class reader. Each figure's smallest text, at the width a
+    phone shows it (shrunk to 342 px when wider), is at least 9 px."""
+    small = {name: sorted({(text[:30], round(px, 1)) for text, px in _text_px(fig, PHONE_PX) if px < MIN_PHONE_PX},
+                          key=lambda t: t[1])[:4]
+             for name, fig in book_figures.items()}
+    assert not any(small.values()), {k: v for k, v in small.items() if v}
+
+
+def test_the_warp_figure_reads_on_a_phone():
+    import torch
+    from src import ModelConfig, PredictiveModel
+    from src.figures.warp import warp_figure
+    from src.learning.config import TrainConfig
+
+    torch.manual_seed(0)
+    model = PredictiveModel(ModelConfig(state_dim=8, decoder="warp"))
+    fig = warp_figure(model, src.collect("invisible_wall", 1500, 0), TrainConfig(state_dim=8))
+    assert min(px for _, px in _text_px(fig, PHONE_PX)) >= MIN_PHONE_PX
+    assert min(px for _, px in _text_px(fig)) >= MIN_TEXT_PX
 
 
 def test_text_size_check_catches_small_text():
     fig = F.rooms_figure(src.ROOM_NAMES)
     fig.axes[0].tick_params(labelsize=5)
     assert min(px for _, px in _text_px(fig)) < MIN_TEXT_PX
+    fig = F.loop_figure()  # fine on a phone at 3.8 in; the same 8.5-pt text at 5.9 in is not
+    assert min(px for _, px in _text_px(fig, PHONE_PX)) >= MIN_PHONE_PX
+    fig.set_size_inches(5.9, 3.5)
+    assert min(px for _, px in _text_px(fig, PHONE_PX)) < MIN_PHONE_PX
 
 
 def test_claim_figure_says_what_the_paper_claims():
@@ -395,8 +488,11 @@ def test_claim_figure_says_what_the_paper_claims():
                          {"simple": "flat", "wall": "bent", "invisible_wall": "bent"})
     assert [ax.get_title() for ax in fig.axes] == ["how flat", "wall index"]
     assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == [
-        "simple\npaper: flat", "wall\npaper: bent", "invisible_wall\npaper: bent"]
-    assert fig.get_figheight() <= 2.0 and _png_width(fig) <= COLUMN_PX
+        "simple\npaper:\nflat", "wall\npaper:\nbent", "invisible_\nwall\npaper:\nbent"]
+    assert fig.get_figheight() <= 2.4 and _png_width(fig) <= COLUMN_PX  # short: the front page's first screens
+    fig.png()
+    boxes = [t.get_window_extent() for t in fig.axes[0].get_xticklabels()]
+    assert all(a.x1 < b.x0 for a, b in zip(boxes, boxes[1:]))  # the labels do not overlap
 
 
 def test_latent_plotly_ticks_are_few_and_readable(latent):
@@ -478,3 +574,23 @@ def test_layer_shapes_records_every_layer_and_removes_its_hooks():
     assert shapes[-1]["output shape"] == "(2, 3, 256)" and "ELU" not in {s["type"] for s in shapes}
     assert all(not m._forward_hooks for m in model.modules())
 
+
+
+def test_a_table_puts_its_key_column_first_and_marks_it_for_the_phone():
+    rows = [{"measure": "ratio", "simple": "1.16", "wall": "0.9", "invisible_wall": "1.17"},
+            {"measure": "free", "simple": "0.60", "wall": "0.5", "invisible_wall": "0.61"}]
+    t = D.table(rows, index="measure", key="invisible_wall", name="tbl-k", caption="Look at invisible_wall.")
+    md = t._repr_markdown_().splitlines()
+    assert md[:3] == [":::{table} Look at invisible_wall.", ":name: tbl-k", ":class: key-col-1"]
+    assert md[4] == "| measure | invisible_wall | simple | wall |"  # first after the row labels
+    assert list(t.frame.columns) == ["invisible_wall", "simple", "wall"] and t.key_index() == 1  # nbval's text too
+    titled = D.table(rows, {"measure": "what", "simple": "S", "invisible_wall": "IW"}, index="measure", key="invisible_wall",
+                     name="tbl-k", caption="c")
+    assert list(titled.frame.columns) == ["IW", "S"] and ":class: key-col-1" in titled._repr_markdown_()
+    labels = D.table(rows, index="measure", key="measure", name="tbl-k", caption="c")  # the row labels are the key
+    assert labels.key_index() == 0 and list(labels.frame.columns) == ["simple", "wall", "invisible_wall"]
+    flat = D.table(rows, key="wall", name="tbl-k", caption="c")  # no row labels: the key is the first column
+    assert flat.key_index() == 0 and ":class: key-col-0" in flat._repr_markdown_()
+    assert ":class:" not in D.table(rows, name="tbl-k", caption="c")._repr_markdown_()  # no key: no class
+    with pytest.raises(ValueError, match="key 'nowhere'"):
+        D.table(rows, key="nowhere", name="tbl-k", caption="c")
