@@ -594,3 +594,29 @@ def test_a_table_puts_its_key_column_first_and_marks_it_for_the_phone():
     assert ":class:" not in D.table(rows, name="tbl-k", caption="c")._repr_markdown_()  # no key: no class
     with pytest.raises(ValueError, match="key 'nowhere'"):
         D.table(rows, key="nowhere", name="tbl-k", caption="c")
+
+
+def test_the_investigation_s_figures_read_on_a_phone():
+    """The figures `python -m src investigate` writes (the research notes show them as PNGs): every text
+    at least 9 px on a phone, each with its alt text, drawn from synthetic rows of every kind they read."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_verdicts import blur_free_rows
+
+    from src.experiments import investigate_figures as IF
+
+    rows = [dict(r, setting=s, walk_stops_middle=100 + 10 * r["seed"], wall_index=1.0)
+            for s in ("warp-told", "warp-sticky-panoramic", "warp-sp-pose", "warp-sp-pose-100k", "10k-3d", "10k-16d")
+            for r in blur_free_rows(knows=s == "warp-told")]
+    counts = [dict(policy=p, seed=s, steps=L, crossings=5.0 + s, stops_middle=10.0 + s, blocked_middle=20.0 + s)
+              for p in ("random", "runs") for s in range(3) for L in (1_000, 3_000, 10_000, 30_000, 100_000)]
+    figures = {"ladder": IF.ladder_figure(rows, ("warp-told", "warp-sticky-panoramic", "warp-sp-pose")),
+               "experience": IF.experience_figure(rows), "counts": IF.counts_figure(counts),
+               "differences": IF.differences_figure([dict(r, motion_middle=0.5) for r in rows], ["10k-3d", "10k-16d"]),
+               "scale": IF.scale_figure(rows)}
+    for name, fig in figures.items():
+        assert fig is not None and getattr(fig, "alt", None), name
+        small = [(t[:30], round(px, 1)) for t, px in _text_px(fig, PHONE_PX) if px < MIN_PHONE_PX]
+        assert not small, (name, small[:3])

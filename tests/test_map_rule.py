@@ -104,3 +104,10 @@ def test_the_experience_series_reads_the_rule_per_seed():
     assert e["by_steps"]["b"] < 0 and e["by_steps"]["at_zero"] is not None
     assert 30_000 < e["by_steps"]["at_zero"] < 300_000, "the line crosses 0 between the two lengths"
     assert [p["stops"] for p in e["points"] if p["setting"] == "a"] == [100, 101, 102]
+
+
+def test_a_crossing_far_beyond_any_walk_is_infinite():
+    from src.measures.experience import fit_log
+
+    f = fit_log([1e4, 1e5], [0.3, 0.3 - 1e-3])
+    assert f["b"] < 0 and f["at_zero"] == float("inf")

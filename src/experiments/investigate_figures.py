@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..figures import coverage_figure
-from ..figures.canvas import COLUMN_WIDTH, save_png
+from ..figures.canvas import FIGURE_WIDTH, new_figure, save_png
 from ..measures.stats import interval, select
 from ..measures.verdicts import knows_wall
 from ..world.trajectory import collect
@@ -29,7 +29,10 @@ def ladder_figure(rows, settings=None) -> Figure | None:
                 if select(rows, setting=s, room="invisible_wall", actions="real")]
     if not settings:
         return None
-    fig = Figure(figsize=(COLUMN_WIDTH, 0.42 * len(settings) + 1.2), facecolor="white", layout="constrained")
+    fig = new_figure((FIGURE_WIDTH, 0.42 * len(settings) + 1.9),
+                     alt=f"The blur-free reading of {len(settings)} settings, one row each: the invisible_wall model at "
+                         "stops at the invisible wall and on free moves, the simple model at the same stops and the "
+                         "perfect predictor, mean and 95 % interval over seeds.")
     ax = fig.subplots()
     for i, s in enumerate(settings):
         y = len(settings) - 1 - i
@@ -41,21 +44,16 @@ def ladder_figure(rows, settings=None) -> Figure | None:
         ax.plot([interval([r["cf_middle"] for r in sm])[0]], [y - 0.12], "x", color="0.45", ms=7, mew=2)
         ax.plot([interval([r["perfect_middle"] for r in iw])[0]], [y - 0.12], "*", color="black", ms=10)
         ax.plot([interval([r["perfect_free"] for r in iw])[0]], [y + 0.12], "*", color="black", ms=10, mfc="white")
-    ax.set_yticks(range(len(settings)), settings[::-1], fontsize=7)
-    ax.tick_params(axis="x", labelsize=7)
+    ax.set_yticks(range(len(settings)), settings[::-1], fontsize=8)
+    ax.tick_params(axis="x", labelsize=8)
     ax.axvline(0, color="0.7", lw=0.8)
-    ax.set_xlabel("blur-free reading: how much of the commanded move the prediction carries", fontsize=8)
+    ax.set_xlabel("blur-free reading: how much of\nthe commanded move the prediction carries", fontsize=8)
     handles = [ax.plot([], [], "o", color="C0", mfc="white")[0], ax.plot([], [], "o", color="C3")[0],
                ax.plot([], [], "x", color="0.45", mew=2)[0], ax.plot([], [], "*", color="black")[0]]
-    fig.legend(handles, ["invisible_wall model, free moves", "invisible_wall model, stops at the invisible wall",
-                         "simple model, the same stops", "perfect predictor (open: free, filled: stops)"],
-               loc="outside lower center", ncol=2, fontsize=7, frameon=False)
+    fig.legend(handles, ["invisible_wall model, free moves", "invisible_wall model, invisible-wall stops",
+                         "simple model, the same stops", "perfect predictor (open: free; filled: stops)"],
+               loc="outside lower center", ncol=1, fontsize=8, frameon=False)
     return fig
-
-
-PHONE_WIDTH = 3.6
-"""in: the width of the figures drawn for a phone's column (about 342 px on screen), so that 9 pt text
-stays above 9 px there."""
 
 
 def experience_figure(rows) -> Figure | None:
@@ -72,7 +70,10 @@ def experience_figure(rows) -> Figure | None:
     series = {k: v for k, v in series.items() if v}
     if not series:
         return None
-    fig = Figure(figsize=(PHONE_WIDTH, 5.2), facecolor="white", layout="constrained")
+    fig = new_figure((FIGURE_WIDTH, 5.4), alt="The rule's difference d per seed against the length of the training "
+                     "walk (top) and against the stops at the invisible wall it met (bottom), for the pose rung and the "
+                     "label-free rung on the sticky-panoramic warp body, with a straight line in log length fitted and "
+                     "extended, dashed, to d = 0, where the rule would pass.")
     axes = fig.subplots(2, 1)
     for (name, ss), color in zip(series.items(), ("C0", "C1")):
         e = experience(rows, ss)
@@ -81,7 +82,7 @@ def experience_figure(rows) -> Figure | None:
             d = np.array([p["d"] for p in e["points"]])
             ax.plot(x, d, "o", color=color, ms=5, label=name)
             if fit["b"] == fit["b"]:
-                hi = max(x.max(), fit["at_zero"] or 0) * 1.3
+                hi = max(x.max(), min(fit["at_zero"] or 0, 100 * x.max())) * 1.3
                 grid = np.logspace(np.log10(x.min()), np.log10(hi), 50)
                 line = fit["a"] + fit["b"] * np.log10(grid)
                 inside = grid <= x.max()
@@ -111,8 +112,10 @@ def _errorbar(ax, xs, values, **kw):
 
 def counts_figure(count_rows) -> Figure:
     """Evidence of the invisible wall against the length of the walk, for both policies."""
-    fig = Figure(figsize=(COLUMN_WIDTH, 2.4), facecolor="white", layout="constrained")
-    for ax, key, title in zip(fig.subplots(1, 3), ("crossings", "stops_middle", "slides"),
+    fig = new_figure((FIGURE_WIDTH, 6.0), alt="Evidence of the invisible wall against the length of the walk, for the "
+                     "random walk and forward runs: passage crossings, stops at the invisible wall and moves that slid "
+                     "along it, mean and 95 % interval over seeds, both axes logarithmic.")
+    for ax, key, title in zip(fig.subplots(3, 1), ("crossings", "stops_middle", "slides"),
                               ("passage crossings", "stops at the invisible wall", "moves that slid along it")):
         for policy, col in (("random", "C0"), ("runs", "C1")):
             value = (lambda r: r["blocked_middle"] - r["stops_middle"]) if key == "slides" else (lambda r: r[key])
@@ -120,10 +123,10 @@ def counts_figure(count_rows) -> Figure:
                                           for L in COUNT_LENGTHS], marker="o", ms=3, color=col, label=policy)
         ax.set(xscale="log", yscale="log")
         ax.set_xlabel("steps of the walk", fontsize=8)
-        ax.set_title(title, fontsize=8)
-        ax.tick_params(labelsize=7)
-    fig.legend(*fig.axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7,
-               frameon=False, title="policy", title_fontsize=7)
+        ax.set_title(title, fontsize=9)
+        ax.tick_params(labelsize=8)
+    fig.legend(*fig.axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8,
+               frameon=False, title="policy", title_fontsize=8)
     return fig
 
 
@@ -131,25 +134,29 @@ def differences_figure(rows, settings) -> Figure:
     """The motion fraction's verdict per setting: at stops at the invisible wall, the
     invisible_wall model minus the simple model (real actions), paired by seed, with its 95 %
     interval; below 0 would mean the invisible_wall model predicts less motion into the wall."""
-    fig = Figure(figsize=(COLUMN_WIDTH, 0.28 * len(settings) + 0.9), facecolor="white", layout="constrained")
+    fig = new_figure((FIGURE_WIDTH, 0.3 * len(settings) + 1.2),
+                     alt=f"The motion fraction at stops at the invisible wall, invisible_wall model minus simple model, "
+                         f"for {len(settings)} settings, paired by seed, with its 95 % interval.")
     ax = fig.subplots()
     for i, s in enumerate(settings):
         _, d = knows_wall(rows, s)
         m, lo, hi = _mean_ci(d)
         ax.errorbar([m], [len(settings) - 1 - i], xerr=[[lo], [hi]], fmt="o", ms=4, capsize=2, color="C0")
     ax.axvline(0, color="0.5", lw=0.8)
-    ax.set_yticks(range(len(settings)), settings[::-1], fontsize=7)
-    ax.tick_params(axis="x", labelsize=7)
-    ax.set_xlabel("motion fraction at the invisible wall: invisible_wall model - simple model", fontsize=8)
+    ax.set_yticks(range(len(settings)), settings[::-1], fontsize=8)
+    ax.tick_params(axis="x", labelsize=8)
+    ax.set_xlabel("motion fraction at the invisible wall:\ninvisible_wall model - simple model", fontsize=8)
     return fig
 
 
 def scale_figure(rows) -> Figure:
     """Experience and capacity: the blur-free reading on free moves, the wall index and the
     kNN R² of x, against the length of the walk, 3-d and 16-d state."""
-    fig = Figure(figsize=(COLUMN_WIDTH, 2.5), facecolor="white", layout="constrained")
+    fig = new_figure((FIGURE_WIDTH, 6.4), alt="Experience and capacity: the blur-free reading on free moves, the wall "
+                     "index and the kNN R² of x from z against the length of the walk, for both rooms with a 3-d and a "
+                     "16-d state, mean and 95 % interval over seeds.")
     titles = {"cf_free": "blur-free reading, free moves", "wall_index": "wall index", "r2_x_knn": "R² of x from z"}
-    for ax, (key, title) in zip(fig.subplots(1, 3), titles.items()):
+    for ax, (key, title) in zip(fig.subplots(3, 1), titles.items()):
         for j, (room, d, col, ls) in enumerate((("invisible_wall", 3, "C0", "-"), ("simple", 3, "C1", "-"),
                                                  ("invisible_wall", 16, "C0", "--"), ("simple", 16, "C1", "--"))):
             steps = [n for n in (10_000, 30_000, 100_000) if select(rows, setting=f"{n // 1000}k-{d}d", room=room)]
@@ -158,9 +165,9 @@ def scale_figure(rows) -> Figure:
                                for n in steps], color=col, ls=ls, marker="o", ms=3, label=f"{room}, {d}-d state")
         ax.set_xscale("log")
         ax.set_xlabel("steps of the walk", fontsize=8)
-        ax.set_title(title, fontsize=8)
-        ax.tick_params(labelsize=7)
-    fig.legend(*fig.axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7, frameon=False)
+        ax.set_title(title, fontsize=9)
+        ax.tick_params(labelsize=8)
+    fig.legend(*fig.axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     return fig
 
 

@@ -62,8 +62,12 @@ def experience_lines(rows) -> list[str]:
             f = e[key]
             if f["points"] < 2 or f["b"] != f["b"]:
                 continue
-            where = (f"it would reach 0 at about {f['at_zero']:,.0f} {unit}" if f["at_zero"] is not None
-                     else "it does not fall toward 0")
+            if f["at_zero"] is None:
+                where = "it does not fall toward 0"
+            elif f["at_zero"] == float("inf"):
+                where = f"it would not reach 0 before 10^12 {unit}"
+            else:
+                where = f"it would reach 0 at about {f['at_zero']:,.0f} {unit}"
             out.append(f"**{name}, d against log10 {unit}** ({f['points']} runs): d = {f['a']:.2f} {f['b']:+.3f} "
                        f"log10({unit}); {where} (an extrapolation of the measured trend, not a measurement).")
     return out

@@ -24,17 +24,23 @@ from .stats import select
 from .verdicts import knows_wall_cf
 
 
+MAX_EXPONENT = 12.0
+"""A crossing beyond 10^12 (steps or stops) is reported as ``inf``: no walk of this world comes near it."""
+
+
 def fit_log(x, y) -> dict:
     """Least-squares line y = a + b log10 x through the points; ``at_zero``: the x where the line crosses
-    0 when it falls (b < 0) and starts above 0 at the smallest x, else None (it never gets there, or is
-    there already). NaN a and b with fewer than two distinct x."""
+    0 when it falls (b < 0) and starts above 0 at the smallest x (``inf`` beyond 10^:data:`MAX_EXPONENT`),
+    else None (it never gets there, or is there already). NaN a and b with fewer than two distinct x."""
     x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
     ok = np.isfinite(x) & np.isfinite(y) & (x > 0)
     x, y = np.log10(x[ok]), y[ok]
     if len(np.unique(x)) < 2:
         return {"a": math.nan, "b": math.nan, "at_zero": None, "points": int(len(x))}
     b, a = np.polyfit(x, y, 1)
-    at_zero = 10 ** (-a / b) if b < 0 and a + b * x.min() > 0 else None
+    at_zero = None
+    if b < 0 and a + b * x.min() > 0:
+        at_zero = 10 ** (-a / b) if -a / b <= MAX_EXPONENT else math.inf
     return {"a": float(a), "b": float(b), "at_zero": None if at_zero is None else float(at_zero), "points": int(len(x))}
 
 
