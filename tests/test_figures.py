@@ -461,6 +461,7 @@ def test_every_figure_s_text_is_at_least_9_px_on_a_phone(book_figures):
 
 def test_the_warp_figure_reads_on_a_phone():
     import torch
+
     from src import ModelConfig, PredictiveModel
     from src.figures.warp import warp_figure
     from src.learning.config import TrainConfig

@@ -226,8 +226,8 @@ def wall_test_figure(steps: int = 20_000, seed: int = 0, n_free: int = 150, widt
     ``steps`` in ``invisible_wall`` (:func:`src.measures.probe.probe_groups`): stops at the
     invisible wall, free moves through the passage, and ``n_free`` of the free moves elsewhere,
     each drawn from the pose before the window's last move along the commanded move."""
-    from ..measures.probe import probe_groups  # here: it loads torch
     from ..learning.data import WINDOW
+    from ..measures.probe import probe_groups  # here: it loads torch
 
     room = as_room("invisible_wall")
     walk = collect(room, steps=steps, seed=seed)

@@ -23,7 +23,6 @@ import numpy as np
 from .stats import select
 from .verdicts import knows_wall_cf
 
-
 MAX_EXPONENT = 12.0
 """A crossing beyond 10^12 (steps or stops) is reported as ``inf``: no walk of this world comes near it."""
 
