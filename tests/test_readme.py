@@ -56,3 +56,20 @@ def test_course_snippet_runs(name, tmp_path):
     assert "wall_index" in r.stdout, r.stdout[-2000:]
     if name == "book/package.md":   # the course helpers did what they say
         assert (tmp_path / "strip.png").is_file() and "best_val" in r.stdout and "copy_last" in r.stdout
+
+
+def _room_block() -> str:
+    """The package page's "A room of your own" block (it follows the long example, whose ``import src``
+    it uses)."""
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "book" / "package.md").read_text(), flags=re.S)
+    (block,) = [b for b in blocks if b.startswith("brown = ")]
+    return block
+
+
+@pytest.mark.slow
+def test_the_room_of_ones_own_block_runs(tmp_path):
+    code = "import src\n" + _room_block()
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "Run(room=" in r.stdout and (tmp_path / "runs" / "door" / "config.json").is_file(), r.stdout[-2000:]
