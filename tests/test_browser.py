@@ -7,8 +7,11 @@ shows no Python traceback, and each ``plotly-graph-div`` holds an ``svg.main-svg
 it). The raw HTML must not load plotly from a CDN. Where the build serves MathJax locally
 (``book/_ext/offline_assets.py``), the formulas must be typeset too.
 
-- If ``_build/html`` is missing or older than the chapters, the book is built first
-  (``jupyter-book build .``), once per session.
+- If ``_build/html`` is missing a page or is older than any file the build reads (the pages,
+  ``_config.yml``, ``_toc.yml``, everything under ``book/``, and ``src/`` and ``results/``, which
+  the chapters it executes read), the book is built first (``jupyter-book build . --all``), once
+  per session; otherwise the build that is there is tested (CI builds the book just before it
+  runs ``pytest``, so the chapters are not executed a second time for the browser).
 - Without Chromium the test is skipped, unless ``REQUIRE_BROWSER=1`` (CI), where it fails.
 - On failure a screenshot and the DOM are saved under ``$BROWSER_ARTIFACTS`` (default
   ``<tmp>/embodied-topology-browser``) and the message gives their paths.
@@ -109,19 +112,91 @@ def browser() -> str:
     return path
 
 
+BUILD_INPUTS = ("_config.yml", "_toc.yml", "book", "src", "results")
+"""What ``jupyter-book build .`` reads, relative to the repository: its configuration, every page,
+extension, style sheet and bibliography under ``book/``, and, through the chapters it executes, the
+package and the shipped results. Caches (``__pycache__``, ``.ipynb_checkpoints``) are not inputs."""
+NOT_INPUTS = {"__pycache__", ".ipynb_checkpoints", ".pytest_cache"}
+
+
+def newest_input(root: Path = ROOT) -> tuple[int, Path | None]:
+    """The newest modification time (ns) among the build's inputs under ``root``, and that file."""
+    newest, which = 0, None
+    for name in BUILD_INPUTS:
+        top = root / name
+        files = [top] if top.is_file() else (p for p in top.rglob("*") if p.is_file()) if top.is_dir() else []
+        for path in files:
+            if NOT_INPUTS.isdisjoint(path.relative_to(root).parts):
+                mtime = path.stat().st_mtime_ns
+                if mtime > newest:
+                    newest, which = mtime, path
+    return newest, which
+
+
+def build_staleness(root: Path = ROOT, html: Path = HTML, pages=None) -> str | None:
+    """Why the build in ``html`` does not show the sources under ``root`` (a page missing, or an input
+    newer than the oldest page: a build that rewrote only some pages counts as stale), or None
+    when it is up to date."""
+    outputs = [html / (p + ".html") for p in (PAGES if pages is None else pages)]
+    missing = [o for o in outputs if not o.is_file()]
+    if missing:
+        return f"{missing[0].relative_to(html)} is not built"
+    oldest = min(outputs, key=lambda o: o.stat().st_mtime_ns)
+    newest, which = newest_input(root)
+    if newest > oldest.stat().st_mtime_ns:
+        return f"{which.relative_to(root)} is newer than {oldest.relative_to(html)}"
+    return None
+
+
 @pytest.fixture(scope="session")
 def built_book() -> Path:
-    """``_build/html``, built first if it is missing or older than the chapters (once per session)."""
-    sources = [source_of(p) for p in PAGES] + [ROOT / "_config.yml", ROOT / "_toc.yml"]
-    outputs = [HTML / (p + ".html") for p in PAGES]
-    newest_source = max(s.stat().st_mtime for s in sources)
-    if not all(o.is_file() for o in outputs) or min(o.stat().st_mtime for o in outputs) < newest_source:
+    """``_build/html`` as it is when it is up to date with every input of the build
+    (:func:`build_staleness`), else built afresh first, every page (once per session)."""
+    stale = build_staleness()
+    if stale is not None:
         exe = Path(sys.executable).with_name("jupyter-book")
-        cmd = [str(exe) if exe.is_file() else "jupyter-book", "build", "."]
+        cmd = [str(exe) if exe.is_file() else "jupyter-book", "build", ".", "--all"]
         done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800)
         if done.returncode != 0:
-            pytest.fail(f"`jupyter-book build .` failed ({done.returncode}):\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}")
+            pytest.fail(f"`jupyter-book build . --all` ({stale}) failed ({done.returncode}):\n"
+                        f"{done.stdout[-3000:]}\n{done.stderr[-3000:]}")
+        still = build_staleness()
+        if still is not None:
+            pytest.fail(f"`jupyter-book build . --all` left the book stale: {still}")
     return HTML
+
+
+def test_a_build_older_than_any_input_is_stale(tmp_path):
+    """The browser tests never read a stale book: a missing page, or any input the build reads (a
+    chapter, the configuration, an extension, the package, a shipped result) newer than the oldest
+    page, means build again; caches do not count."""
+    import time
+
+    def touch(path: Path, t: float) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.touch()
+        os.utime(path, ns=(int(t * 1e9), int(t * 1e9)))
+
+    t0 = time.time() - 1000
+    inputs = ["_config.yml", "_toc.yml", "book/a.ipynb", "book/_ext/x.py", "book/_static/book.css",
+              "src/figures/canvas.py", "results/summary.csv"]
+    for name in inputs:
+        touch(tmp_path / name, t0)
+    html = tmp_path / "_build" / "html"
+    pages = ["book/a", "book/b"]
+    touch(html / "book" / "a.html", t0 + 10)
+    assert build_staleness(tmp_path, html, pages) == "book/b.html is not built"
+    touch(html / "book" / "b.html", t0 + 20)
+    assert build_staleness(tmp_path, html, pages) is None
+    touch(tmp_path / "src" / "__pycache__" / "canvas.cpython-311.pyc", t0 + 100)   # a cache: not an input
+    touch(tmp_path / "book" / ".ipynb_checkpoints" / "a-checkpoint.ipynb", t0 + 100)
+    touch(tmp_path / "tests" / "test_x.py", t0 + 100)                            # not read by the build
+    assert build_staleness(tmp_path, html, pages) is None
+    for name in inputs:
+        touch(tmp_path / name, t0 + 15)   # newer than a.html, older than b.html: a.html is stale
+        assert build_staleness(tmp_path, html, pages) == f"{name} is newer than book/a.html", name
+        touch(tmp_path / name, t0)
+    assert build_staleness(tmp_path, html, pages) is None
 
 
 @pytest.fixture(scope="session")

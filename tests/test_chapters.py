@@ -25,8 +25,6 @@ import io
 import json
 import os
 import re
-import subprocess
-import sys
 import tokenize
 from pathlib import Path
 
@@ -244,17 +242,29 @@ def solution_code(path: Path) -> list[str]:
 SOLUTIONS = [(path, i) for path in CHAPTERS for i in range(len(solution_code(path)))]
 
 
+@pytest.fixture(scope="module")
+def python_in_book():
+    """``python -c CODE`` from book/ (where the chapters run), each run in a process of its own:
+    forked from one that has imported numpy, torch, matplotlib and the package already
+    (``tests/forks.py``), so that each solution does not spend seconds importing them."""
+    from forks import Forks
+
+    env = dict(os.environ, MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+    forks = Forks(BOOK, env)
+    yield forks.run
+    forks.close()
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("path, i", SOLUTIONS, ids=[f"{p.stem}-{i + 1}" for p, i in SOLUTIONS])
-def test_solution_runs(path, i):
-    """Each solution's code runs as a reader would run it, from book/ (where the chapters run)."""
+def test_solution_runs(path, i, python_in_book):
+    """Each solution's code runs as a reader would run it (``python -c``), from book/ (where the
+    chapters run), in a process of its own."""
     code = solution_code(path)[i]
     if code.startswith("# trains") and os.environ.get("BOOK_SOLUTIONS") != "all":
         pytest.skip("this solution trains a model; BOOK_SOLUTIONS=all runs it")
-    env = dict(os.environ, MPLBACKEND="Agg",
-               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
-    done = subprocess.run([sys.executable, "-c", code], cwd=BOOK, env=env, capture_output=True, text=True,
-                          timeout=1800)
+    done = python_in_book(code, timeout=1800)
     assert done.returncode == 0, f"{path.name}, solution code {i + 1} failed:\n{done.stderr[-2000:]}"
     assert done.stdout.strip(), f"{path.name}, solution code {i + 1} prints nothing to compare with its answer"
 
@@ -289,3 +299,19 @@ def test_knowledge_claims_are_caught():
     assert not knowledge_claims("Its verdict: cannot be judged: precondition. The wall stops it.")
     assert not knowledge_claims("Does the forward model learn the invisible wall? The model cannot know that "
                                 "the view is about to slide.")
+
+
+@pytest.mark.slow
+def test_a_forked_run_is_a_run_of_python_c(python_in_book):
+    """The solutions' runner (tests/forks.py) fails where ``python -c`` fails, with its status and
+    traceback, runs in book/ as ``__main__``, and one run leaves nothing behind for the next."""
+    done = python_in_book("import os, sys, src\nprint(os.getcwd(), __name__, sys.argv)\nsrc.leftover = 1", timeout=60)
+    assert done.returncode == 0 and done.stdout.split() == [str(BOOK), "__main__", "['-c']"], done
+    after = python_in_book("import src\nprint(hasattr(src, 'leftover'))", timeout=60)
+    assert after.stdout.strip() == "False", after
+    failed = python_in_book("x = 1\nraise ValueError('no such room')", timeout=60)
+    assert failed.returncode == 1 and failed.stderr.rstrip().endswith("ValueError: no such room"), failed
+    assert 'File "<string>", line 2, in <module>' in failed.stderr and "forks.py" not in failed.stderr
+    assert python_in_book("import sys; sys.exit(3)", timeout=60).returncode == 3
+    refused = python_in_book("import sys; sys.exit('refused')", timeout=60)
+    assert (refused.returncode, refused.stderr) == (1, "refused\n")
