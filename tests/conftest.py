@@ -1,9 +1,17 @@
 """Shared fixtures of the tests."""
 from __future__ import annotations
 
+import os
+import pickle
+import re
+import subprocess
+import sys
 import types
+from pathlib import Path
 
 import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture
@@ -26,3 +34,68 @@ def cli(capsys, monkeypatch):
         return types.SimpleNamespace(returncode=code, stdout=out.out, stderr=out.err)
 
     return run
+
+
+SNIPPETS = ("README.md", "book/package.md")
+"""The files whose course example (the one Python block that imports the package) tests run."""
+SNIPPET_TEST = "tests/test_readme.py::test_course_snippet_runs[{}]"
+_KEEP_RUNS = """
+try:   # after the snippet: what it trained, for tests/test_course.py (nothing it prints changes)
+    import pickle as _pickle, src as _src
+    with open("_snippet_runs.pkl", "wb") as _file:
+        _pickle.dump([(_v.config, _v.history) for _v in list(globals().values()) if isinstance(_v, _src.Run)], _file)
+except Exception:
+    pass
+"""
+
+
+def course_snippet(name: str) -> str:
+    """The course example of ``name`` (README.md or book/package.md): its Python block that imports the package."""
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / name).read_text(), flags=re.S)
+    (code,) = [b for b in blocks if re.search(r"^import src$", b, flags=re.M)]
+    return code
+
+
+@pytest.fixture(scope="session")
+def snippet_run(tmp_path_factory):
+    """``snippet_run(name)``: the course example of ``name`` run as printed (``python -c``, in an
+    empty folder, ``PYTHONPATH`` the checkout), once per session: ``(done, folder, runs)``, with
+    ``runs`` the ``(config, history)`` of every run it trained. It trains the quick preset in two
+    rooms, which ``test_the_quick_preset_beats_copying_the_last_image`` reads instead of training
+    them again."""
+    done = {}
+
+    def run(name: str):
+        if name not in done:
+            folder = tmp_path_factory.mktemp("snippet")
+            env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+            result = subprocess.run([sys.executable, "-c", course_snippet(name) + _KEEP_RUNS], cwd=folder, env=env,
+                                    capture_output=True, text=True)
+            kept = folder / "_snippet_runs.pkl"
+            runs = pickle.loads(kept.read_bytes()) if kept.is_file() else []
+            done[name] = (result, folder, runs)
+        return done[name]
+
+    return run
+
+
+@pytest.fixture
+def trained_history(request, snippet_run):
+    """``trained_history(config)``: the history of ``src.train(config)``, read off a course snippet
+    that this session runs anyway (its test is selected) when it trains that very config, else
+    trained here."""
+    selected = {item.nodeid for item in request.session.items}
+
+    def history(config):
+        for name in SNIPPETS:
+            if SNIPPET_TEST.format(name) in selected:
+                done, _, runs = snippet_run(name)
+                if done.returncode == 0:
+                    for trained, h in runs:
+                        if trained == config:
+                            return h
+        import src
+
+        return src.train(config).history
+
+    return history

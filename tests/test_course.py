@@ -380,10 +380,9 @@ def test_the_shipped_tables_load_as_data_frames():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("room", ["wall", "invisible_wall"])
-def test_the_quick_preset_beats_copying_the_last_image(room):
+def test_the_quick_preset_beats_copying_the_last_image(room, trained_history):
     config = TrainConfig.quick(room=room)
-    run = src.train(config)
-    h = run.history
+    h = trained_history(config)   # src.train(config).history, or the same run of a course snippet (conftest.py)
     assert h["best_val"] < h["reference"]["copy_last"], (h["best_val"], h["reference"])
     assert config.epochs < TrainConfig().epochs
 

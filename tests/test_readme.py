@@ -3,10 +3,7 @@ CPU): the README's five lines, and the longer example of "Using the package" (bo
 which shows the course helpers."""
 from __future__ import annotations
 
-import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -48,11 +45,13 @@ def test_the_long_course_snippet_shows_the_course_helpers():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", SNIPPETS)
-def test_course_snippet_runs(name, tmp_path):
+def test_course_snippet_runs(name, snippet_run):
+    """As printed, in an empty folder (``snippet_run``, tests/conftest.py: once a session, shared
+    with the quick-preset test, which reads the runs it trained)."""
     (code,) = _snippets(ROOT / name)
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
-    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+    r, folder, _ = snippet_run(name)
+    assert r.args[-1].startswith(code)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "wall_index" in r.stdout, r.stdout[-2000:]
     if name == "book/package.md":   # the course helpers did what they say
-        assert (tmp_path / "strip.png").is_file() and "best_val" in r.stdout and "copy_last" in r.stdout
+        assert (folder / "strip.png").is_file() and "best_val" in r.stdout and "copy_last" in r.stdout
