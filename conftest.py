@@ -4,11 +4,12 @@
 - A checked cell keeps only its text output in the committed notebook
   (``book/refresh_outputs.py``): nbval compares that ``text/plain`` and ignores the rich
   forms of the same value, the HTML of a DataFrame and the Markdown of a verdict box
-  (``src.figures.display.Box``), which the book renders and nbval cannot compare to a stored form.
+  (``src.figures.display.Box``) and the SVG of a figure, which the book renders and nbval cannot
+  compare to a stored form.
 """
 import pytest
 
-RICH_FORMS = ("text/html", "text/markdown")
+RICH_FORMS = ("text/html", "text/markdown", "image/svg+xml")
 
 
 def pytest_collection_modifyitems(items):

@@ -144,6 +144,10 @@ def test_trajectory_save_refuses_an_existing_file_unless_overwrite(tmp_path):
     (["train", "--fog", "-3"], "fog must be a positive range"),
     (["train", "--fov-deg", "400"], "fov_deg is the field of view in degrees"),
     (["train", "--epochs", "0"], "epochs must be >= 1"),
+    (["bench", "sim", "--repeats", "0"], "repeats must be >= 1"),
+    (["bench", "train", "--threads", "0"], "threads must be >= 1"),
+    (["bench", "cluster", "--workers", "-1"], "workers must be >= 1"),
+    (["bench", "sim", "--room", "nowhere"], "nowhere"),
 ])
 def test_every_argument_is_checked_before_the_work_starts(tmp_path, args, named, cli, no_work, monkeypatch):
     import src.__main__ as main

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from ..errors import InputError
 from ..learning.config import TrainConfig
 from ..learning.data import window_starts
 from ..learning.model import ModelConfig, PredictiveModel
@@ -156,7 +157,16 @@ def bench_cluster(size: str = "tiny", workers: int = 2, repeats: int = 1) -> dic
     return out
 
 
+def check(a: BenchArgs) -> None:
+    """Refuse, in one line and before any work, counts below 1 and a room that is not one."""
+    for name in ("repeats", "threads", "workers"):
+        if getattr(a, name) < 1:
+            raise InputError(f"{name} must be >= 1, got {getattr(a, name)}")
+    as_room(a.room)   # an unknown room: InputError naming the rooms
+
+
 def main(a: BenchArgs) -> None:
+    check(a)
     if a.what == "sim":
         bench_sim(a.room, a.repeats)
     elif a.what == "cluster":

@@ -62,7 +62,7 @@ def results_table(name: str = "summary", root=None):
         raise InputError(f"unknown table {name!r}; choose one of: {', '.join(TABLES)}")
     path = results_root(root) / TABLES[name][0]
     if not path.is_file():
-        raise InputError(f"no table at {path}: run the experiment that writes it (README, 'Reproduce')")
+        raise InputError(f"no table at {path}: run the experiment that writes it (book/package.md, 'Reproduce')")
     try:
         return pd.read_csv(path)
     except (OSError, ValueError) as err:

@@ -111,7 +111,7 @@ def shipped_latents(rooms=ROOM_NAMES, actions: str = "real", seed: int = 0, root
     for room in rooms:
         path = Path(RESULTS if root is None else root) / "runs" / f"{room}-{actions}-{seed}" / "latents.npz"
         if not path.is_file():
-            raise InputError(f"no latents at {path}: run `python -m src reproduce --out results` (README)")
+            raise InputError(f"no latents at {path}: run `python -m src reproduce --out results` (book/package.md, 'Reproduce')")
         with np.load(path) as f:
             out[room] = (f["z"].astype(float), f["poses"].astype(float))
     return out
