@@ -104,6 +104,8 @@ def test_the_experience_series_reads_the_rule_per_seed():
     assert e["by_steps"]["b"] < 0 and e["by_steps"]["at_zero"] is not None
     assert 30_000 < e["by_steps"]["at_zero"] < 300_000, "the line crosses 0 between the two lengths"
     assert [p["stops"] for p in e["points"] if p["setting"] == "a"] == [100, 101, 102]
+    one = experience(rows, [("a", 30_000)])   # one length: the stops vary by seed only, no trend to fit
+    assert one["by_stops"]["at_zero"] is None and one["by_stops"]["b"] != one["by_stops"]["b"]
 
 
 def test_a_crossing_far_beyond_any_walk_is_infinite():

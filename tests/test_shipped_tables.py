@@ -30,7 +30,8 @@ def _differ(row: dict, stored: dict) -> list[str]:
         if key in ("source", "identity", "probe_version") or key not in stored:
             continue
         other = stored[key]
-        if isinstance(value, float) and isinstance(other, (int, float)):
+        if isinstance(value, (int, float)) and isinstance(other, (int, float)) and not isinstance(value, bool):
+            # "1" in a CSV cell reads as an int: 1.0000000023 written with 6 digits
             if not (math.isclose(value, other, rel_tol=CSV_DIGITS, abs_tol=1e-7) or (math.isnan(value) and math.isnan(other))):
                 bad.append(f"{key}: table {value!r}, folder {other!r}")
         elif value != other and not (isinstance(value, float) and math.isnan(value)):

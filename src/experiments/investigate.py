@@ -370,6 +370,10 @@ def _investigate(a: InvestigateArgs, client) -> None:
         write_csv(out / "shares.csv", share_rows)
     seconds = time.perf_counter() - t0
     write_json(out / "investigate.json", {"args": asdict(a), "seconds": seconds})
+    # The summary and the figures are made from the tables as written (6 significant digits), so they
+    # are what anyone who makes them again from the shipped CSVs gets.
+    rows, count_rows, cov_rows, share_rows = (read_csv(out / name) for name in
+                                              ("probe.csv", "counts.csv", "coverage.csv", "shares.csv"))
     text = summary_markdown(rows, count_rows, cov_rows, a.probe_steps, share_rows)
     write_text(out / "summary.md", text)
     draw(out, rows, count_rows, cov_rows)

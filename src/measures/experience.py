@@ -47,7 +47,8 @@ def experience(rows, series, actions: str = "real") -> dict:
     """The series ``[(setting, steps), ...]`` read by the rule: ``points`` (one per setting and seed:
     ``setting``, ``steps``, ``seed``, ``d``, ``stops``, the stops at the invisible wall its
     invisible_wall model's training walk met, NaN when its row does not record them), and the two fits
-    of :func:`fit_log`, ``by_steps`` and ``by_stops``. Settings with no rows are left out."""
+    of :func:`fit_log`, ``by_steps`` and ``by_stops`` (none for a series of one length, whose stops
+    differ only from seed to seed). Settings with no rows are left out."""
     points = []
     for setting, steps in series:
         k = knows_wall_cf(rows, setting, actions)
@@ -55,9 +56,12 @@ def experience(rows, series, actions: str = "real") -> dict:
                  for r in select(rows, setting=setting, room="invisible_wall", actions=actions)}
         for s, d in zip(k["seeds"], k["d"]):
             points.append({"setting": setting, "steps": steps, "seed": s, "d": d, "stops": float(stops.get(s, math.nan))})
+    by_stops = fit_log([p["stops"] for p in points], [p["d"] for p in points])
+    if len({p["steps"] for p in points}) < 2:   # one length: the stops differ only seed to seed, no trend
+        by_stops = fit_log([], [])
     return {"points": points,
             "by_steps": fit_log([p["steps"] for p in points], [p["d"] for p in points]),
-            "by_stops": fit_log([p["stops"] for p in points], [p["d"] for p in points])}
+            "by_stops": by_stops}
 
 
 __all__ = ["fit_log", "experience"]
