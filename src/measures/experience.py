@@ -56,12 +56,11 @@ def experience(rows, series, actions: str = "real") -> dict:
                  for r in select(rows, setting=setting, room="invisible_wall", actions=actions)}
         for s, d in zip(k["seeds"], k["d"]):
             points.append({"setting": setting, "steps": steps, "seed": s, "d": d, "stops": float(stops.get(s, math.nan))})
-    by_stops = fit_log([p["stops"] for p in points], [p["d"] for p in points])
-    if len({p["steps"] for p in points}) < 2:   # one length: the stops differ only seed to seed, no trend
-        by_stops = fit_log([], [])
+    lengths = len({p["steps"] for p in points})   # one length: the stops differ only seed to seed, no trend
+    by_stops = [p for p in points if lengths > 1]
     return {"points": points,
             "by_steps": fit_log([p["steps"] for p in points], [p["d"] for p in points]),
-            "by_stops": by_stops}
+            "by_stops": fit_log([p["stops"] for p in by_stops], [p["d"] for p in by_stops])}
 
 
 __all__ = ["fit_log", "experience"]
