@@ -56,25 +56,38 @@ def course_snippet(name: str) -> str:
     return code
 
 
+def shared_folder(tmp_path_factory) -> Path:
+    """A folder every process of this test session sees: the session's temporary folder, or under
+    ``pytest -n`` (pytest-xdist) the one its workers' folders share."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
 @pytest.fixture(scope="session")
 def snippet_run(tmp_path_factory):
     """``snippet_run(name)``: the course example of ``name`` run as printed (``python -c``, in an
-    empty folder, ``PYTHONPATH`` the checkout), once per session: ``(done, folder, runs)``, with
-    ``runs`` the ``(config, history)`` of every run it trained. It trains the quick preset in two
-    rooms, which ``test_the_quick_preset_beats_copying_the_last_image`` reads instead of training
-    them again."""
-    done = {}
+    empty folder, ``PYTHONPATH`` the checkout), once per session, whichever worker asks first (the
+    others wait for it and read its result): ``(done, folder, runs)``, with ``runs`` the
+    ``(config, history)`` of every run it trained. It trains the quick preset in two rooms, which
+    ``test_the_quick_preset_beats_copying_the_last_image`` reads instead of training them again."""
+    from filelock import FileLock
+
+    shared = shared_folder(tmp_path_factory)
 
     def run(name: str):
-        if name not in done:
-            folder = tmp_path_factory.mktemp("snippet")
-            env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
-            result = subprocess.run([sys.executable, "-c", course_snippet(name) + _KEEP_RUNS], cwd=folder, env=env,
-                                    capture_output=True, text=True)
-            kept = folder / "_snippet_runs.pkl"
-            runs = pickle.loads(kept.read_bytes()) if kept.is_file() else []
-            done[name] = (result, folder, runs)
-        return done[name]
+        key = re.sub(r"\W", "-", name)
+        folder, result_file = shared / f"snippet-{key}", shared / f"snippet-{key}.pkl"
+        with FileLock(str(shared / f"snippet-{key}.lock")):
+            if not result_file.is_file():
+                folder.mkdir()
+                env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+                result = subprocess.run([sys.executable, "-c", course_snippet(name) + _KEEP_RUNS], cwd=folder,
+                                        env=env, capture_output=True, text=True)
+                kept = folder / "_snippet_runs.pkl"
+                runs = pickle.loads(kept.read_bytes()) if kept.is_file() else []
+                result_file.write_bytes(pickle.dumps((result, runs)))
+            result, runs = pickle.loads(result_file.read_bytes())
+        return result, folder, runs
 
     return run
 
