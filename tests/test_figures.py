@@ -385,15 +385,16 @@ def test_metrics_chapter_figures_fit_the_column_and_draw_what_their_captions_say
 MIN_TEXT_PX = 10
 
 
-def _text_px(fig, column: float = COLUMN_PX) -> list[tuple[str, float]]:
+def _text_px(fig, column: float = COLUMN_PX, width: int | None = None) -> list[tuple[str, float]]:
     """Every visible piece of text of a matplotlib figure and its height in CSS px as the book
     shows it in a text column ``column`` px wide (1280 px: 676; a phone: 342): font size (pt) at
-    :data:`~src.figures.canvas.DPI`, shrunk with the figure when it is wider than the column."""
+    :data:`~src.figures.canvas.DPI`, shrunk with the figure when it is wider than the column
+    (``width``: its PNG's width, when already drawn)."""
     from matplotlib.text import Text
 
     from src.figures.canvas import DPI
 
-    scale = min(1.0, column / _png_width(fig))  # also draws the figure, so ticks exist
+    scale = min(1.0, column / (_png_width(fig) if width is None else width))  # drawing it makes the ticks
     return [(t.get_text(), t.get_fontsize() * DPI / 72 * scale) for t in fig.findobj(Text)
             if t.get_visible() and t.get_text().strip() and (t.axes is None or t.axes.get_visible())]
 
@@ -402,6 +403,12 @@ def _text_px(fig, column: float = COLUMN_PX) -> list[tuple[str, float]]:
 def book_figures(traj, ideas):
     """Every matplotlib figure of src.figures as the chapters call it (made-up data)."""
     return all_figures(traj, ideas)
+
+
+@pytest.fixture(scope="module")
+def book_widths(book_figures):
+    """Each of :func:`book_figures` drawn once: its PNG's width in px (its ticks then exist)."""
+    return {name: _png_width(fig) for name, fig in book_figures.items()}
 
 
 def all_figures(traj, ideas) -> dict:
@@ -440,8 +447,9 @@ def test_every_figure_says_what_it_shows(book_figures):
     assert all(len(fig.alt.split()) >= 8 for fig in book_figures.values())
 
 
-def test_every_figure_s_text_is_at_least_10_px(book_figures):
-    small = {name: [(text, round(px, 1)) for text, px in _text_px(fig) if px < MIN_TEXT_PX]
+def test_every_figure_s_text_is_at_least_10_px(book_figures, book_widths):
+    small = {name: [(text, round(px, 1)) for text, px in _text_px(fig, width=book_widths[name])
+                    if px < MIN_TEXT_PX]
              for name, fig in book_figures.items()}
     assert not any(small.values()), {k: v for k, v in small.items() if v}
 
@@ -450,10 +458,11 @@ MIN_PHONE_PX = 9
 PHONE_PX = 342  # the text column of a phone 390 px wide: a wider figure is shown shrunk to it
 
 
-def test_every_figure_s_text_is_at_least_9_px_on_a_phone(book_figures):
+def test_every_figure_s_text_is_at_least_9_px_on_a_phone(book_figures, book_widths):
     """Issue 26: a phone is a first-class reader. Each figure's smallest text, at the width a
     phone shows it (shrunk to 342 px when wider), is at least 9 px."""
-    small = {name: sorted({(text[:30], round(px, 1)) for text, px in _text_px(fig, PHONE_PX) if px < MIN_PHONE_PX},
+    small = {name: sorted({(text[:30], round(px, 1)) for text, px in _text_px(fig, PHONE_PX, book_widths[name])
+                           if px < MIN_PHONE_PX},
                           key=lambda t: t[1])[:4]
              for name, fig in book_figures.items()}
     assert not any(small.values()), {k: v for k, v in small.items() if v}

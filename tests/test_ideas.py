@@ -34,11 +34,12 @@ def _texts(fig) -> list[str]:
     return [t.get_text() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
 
 
-def smallest_px(fig, column: float) -> float:
-    """The smallest text of ``fig`` in CSS px, shown in a text column ``column`` px wide."""
+def smallest_px(fig, column: float, width: int | None = None) -> float:
+    """The smallest text of ``fig`` in CSS px, shown in a text column ``column`` px wide (``width``:
+    its PNG's width, when already drawn)."""
     from matplotlib.text import Text
 
-    width = _width(fig)
+    width = _width(fig) if width is None else width
     sizes = [t.get_fontsize() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()
              and (t.axes is None or t.axes.get_visible())]
     return canvas.phone_px(min(sizes), width, column)
@@ -52,11 +53,12 @@ def test_every_idea_draws_with_no_arguments_and_says_what_it_shows(drawn):
 
 
 def test_every_idea_reads_on_a_phone_and_at_1280_px(drawn):
-    small = {name: round(smallest_px(fig, canvas.PHONE_PX), 1) for name, fig in drawn.items()}
+    widths = {name: _width(fig) for name, fig in drawn.items()}   # each drawn once
+    small = {name: round(smallest_px(fig, canvas.PHONE_PX, widths[name]), 1) for name, fig in drawn.items()}
     assert all(px >= canvas.MIN_PHONE_PX for px in small.values()), small
-    desk = {name: round(smallest_px(fig, canvas.DESKTOP_PX), 1) for name, fig in drawn.items()}
+    desk = {name: round(smallest_px(fig, canvas.DESKTOP_PX, widths[name]), 1) for name, fig in drawn.items()}
     assert all(px >= canvas.MIN_DESKTOP_PX for px in desk.values()), desk
-    assert all(_width(fig) <= canvas.DESKTOP_PX for fig in drawn.values())
+    assert all(w <= canvas.DESKTOP_PX for w in widths.values()), widths
 
 
 def test_the_phone_check_catches_a_small_font(drawn):
