@@ -43,6 +43,9 @@ def test_signal_counts(hand):
     # windows of 5 frames (actions s .. s + 3) holding move 1 or 2: s = 0, 1, 2; none ends in one
     assert row["windows_with_stop"] == 3 and row["windows_ending_in_stop"] == 0
     assert signal_counts(hand, n=2)[0]["windows_ending_in_stop"] == 2   # windows 1 and 2: their one action
+    # windows of 3 frames (actions s, s + 1) ending in move 1 or 2: s = 0, 1 (a window read one step
+    # late would count only s = 0)
+    assert signal_counts(hand, n=3)[0]["windows_ending_in_stop"] == 2
     assert row["left_share"] == pytest.approx(12 / 23)   # poses 0 .. 11 lie west of x = 100, 12 .. 22 east
     assert row["windows"] == len(MOVES) - 5 + 1
     traj = src.collect("invisible_wall", 3000, seed=0)
