@@ -113,3 +113,18 @@ def test_a_crossing_far_beyond_any_walk_is_infinite():
 
     f = fit_log([1e4, 1e5], [0.3, 0.3 - 1e-3])
     assert f["b"] < 0 and f["at_zero"] == float("inf")
+
+
+def test_the_crossing_is_said_to_two_significant_figures():
+    """A crossing 9.02e11 steps away reads "about 9.0 × 10^11 steps", never twelve digits that the fit
+    cannot know; below a million, grouped digits; no fall, or one beyond 10^12, in words."""
+    from src.experiments.map_report import about, reach_phrase
+
+    assert about(901_986_666_118) == "9.0 × 10^11"
+    assert about(9.96e11) == "1.0 × 10^12"
+    assert about(45_678) == "46,000" and about(1_234) == "1,200" and about(7) == "7"
+    assert reach_phrase({"at_zero": 901_986_666_118}, "steps") == "it would reach 0 at about 9.0 × 10^11 steps"
+    assert reach_phrase({"at_zero": None}, "steps") == "it does not fall toward 0"
+    assert reach_phrase({"at_zero": float("inf")}, "stops") == "it would not reach 0 before 10^12 stops"
+    with pytest.raises(ValueError):
+        about(0)

@@ -3,7 +3,9 @@ readings beside the rule, how each setting's runs ended, and the experience seri
 answer and the pose (rules in :mod:`src.measures.map_rule` and :mod:`src.measures.experience`)."""
 from __future__ import annotations
 
-from ..measures.experience import experience
+import math
+
+from ..measures.experience import MAX_EXPONENT, experience
 from ..measures.map_rule import DESCRIBED, described, map_test
 from ..measures.stats import fmt, select
 from ..measures.verdicts import wall_test
@@ -62,15 +64,32 @@ def experience_lines(rows) -> list[str]:
             f = e[key]
             if f["points"] < 2 or f["b"] != f["b"]:
                 continue
-            if f["at_zero"] is None:
-                where = "it does not fall toward 0"
-            elif f["at_zero"] == float("inf"):
-                where = f"it would not reach 0 before 10^12 {unit}"
-            else:
-                where = f"it would reach 0 at about {f['at_zero']:,.0f} {unit}"
             out.append(f"**{name}, d against log10 {unit}** ({f['points']} runs): d = {f['a']:.2f} {f['b']:+.3f} "
-                       f"log10({unit}); {where} (an extrapolation of the measured trend, not a measurement).")
+                       f"log10({unit}); {reach_phrase(f, unit)} (an extrapolation of the measured trend, not a "
+                       "measurement).")
     return out
 
 
-__all__ = ["map_sentence", "described_sentence", "ends_sentence", "experience_lines"]
+def about(x: float) -> str:
+    """``x`` to two significant figures: ``46,000`` below a million, else ``9.0 × 10^11``."""
+    if x <= 0 or not math.isfinite(x):
+        raise ValueError(f"about() takes a positive finite number, not {x}")
+    e = math.floor(math.log10(x))
+    if e < 6:
+        return f"{round(x, 1 - e):,.0f}"
+    m = round(x / 10 ** e, 1)
+    if m >= 10:   # 9.96e11 rounds to 10.0: say 1.0 x 10^12
+        m, e = m / 10, e + 1
+    return f"{m:.1f} × 10^{e}"
+
+
+def reach_phrase(fit: dict, unit: str) -> str:
+    """Where the fitted line of :func:`src.measures.experience.fit_log` says d reaches 0, in words."""
+    if fit["at_zero"] is None:
+        return "it does not fall toward 0"
+    if fit["at_zero"] == math.inf:
+        return f"it would not reach 0 before 10^{MAX_EXPONENT:.0f} {unit}"
+    return f"it would reach 0 at about {about(fit['at_zero'])} {unit}"
+
+
+__all__ = ["map_sentence", "described_sentence", "ends_sentence", "experience_lines", "about", "reach_phrase"]
