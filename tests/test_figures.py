@@ -77,6 +77,7 @@ def test_rooms_from_above_have_axis_labels_and_a_dashed_invisible_wall():
     assert F.room_figure("simple", label_invisible=True).axes[0].get_legend() is None  # no invisible wall
 
 
+@pytest.mark.slow   # draws every figure of the book: seconds
 def test_default_sizes_fit_the_column(traj, latent, ideas):
     """Each figure, at its default size and as the chapters call it, is shown unshrunk."""
     rng = np.random.default_rng(0)
@@ -447,6 +448,7 @@ def test_every_figure_says_what_it_shows(book_figures):
     assert all(len(fig.alt.split()) >= 8 for fig in book_figures.values())
 
 
+@pytest.mark.slow   # draws every figure of the book: seconds
 def test_every_figure_s_text_is_at_least_10_px(book_figures, book_widths):
     small = {name: [(text, round(px, 1)) for text, px in _text_px(fig, width=book_widths[name])
                     if px < MIN_TEXT_PX]
@@ -458,6 +460,7 @@ MIN_PHONE_PX = 9
 PHONE_PX = 342  # the text column of a phone 390 px wide: a wider figure is shown shrunk to it
 
 
+@pytest.mark.slow   # draws every figure of the book: seconds
 def test_every_figure_s_text_is_at_least_9_px_on_a_phone(book_figures, book_widths):
     """Issue 26: a phone is a first-class reader. Each figure's smallest text, at the width a
     phone shows it (shrunk to 342 px when wider), is at least 9 px."""
